@@ -1,0 +1,52 @@
+"""serpentail: kinematics and exact statics of cable-driven serpentine robotic tails.
+
+Quick start::
+
+    import serpentail as st
+    design = st.TailDesign.paper()
+    q = st.uniform_bend(design, beta_deg=[10, 10], gamma_deg=[0, 0])
+    eq = st.solve_statics(design, st.cable_lengths(design, q))
+    print(eq.beta_deg, eq.tensions_N, eq.stable)
+
+Conventions (frames, signs, numbering, and the readings of the paper) are in
+``docs/model.md``.
+"""
+
+from .cables import cable_jacobian, cable_lengths, straight_cable_lengths
+from .design import Segment, TailDesign
+from .errors import CommandError, DesignError, SerpentailError, SolverError
+from .kinematic_model import KinematicSolution, solve_kinematic, uniform_bend, uniform_bend_rad
+from .kinematics import TailPose, forward_kinematics, join_angles, split_angles
+from .loads import base_wrench, joint_moments
+from .potential import potential_energy
+from .statics import Residuals, StaticEquilibrium, Tolerances, require_success, solve_statics
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "CommandError",
+    "DesignError",
+    "KinematicSolution",
+    "Residuals",
+    "Segment",
+    "SerpentailError",
+    "SolverError",
+    "StaticEquilibrium",
+    "TailDesign",
+    "TailPose",
+    "Tolerances",
+    "base_wrench",
+    "cable_jacobian",
+    "cable_lengths",
+    "forward_kinematics",
+    "join_angles",
+    "joint_moments",
+    "potential_energy",
+    "require_success",
+    "solve_kinematic",
+    "solve_statics",
+    "split_angles",
+    "straight_cable_lengths",
+    "uniform_bend",
+    "uniform_bend_rad",
+]

@@ -1,0 +1,136 @@
+"""The antagonistic springs (Sec. 3.7, Table 1, Eq. 21) in closed form per joint.
+
+Each spring joins two bodies that are separated by exactly one joint, so its length is a
+function of that joint's angle alone.  With anchors ``u`` (parent body) and ``v`` (child
+body), both relative to the joint center, and unit axis ``e``:
+
+    L^2(theta) = |u|^2 + |v|^2 - 2 u.v_par - 2 (P cos theta + Q sin theta),
+    P = u . v_perp,   Q = u . (e x v).
+
+The spring force is ``F = k (L - L0) + F_pre`` (tension positive) and its potential
+``E = k (L - L0)^2 / 2 + F_pre (L - L0)``, so that ``dE/dL = F``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .design import TailDesign
+from .kinematics import TailPose
+
+__all__ = ["spring_lengths", "spring_energy", "spring_anchor_positions"]
+
+_AXES = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])  # beta: y, gamma: x
+
+
+def _coefficients(design: TailDesign) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``c0, P, Q``, each ``(2, 2)`` indexed ``[joint type h, spring n]`` [m^2]."""
+    arr = design.arrays
+    u, v = arr.spring_parent_anchor_m, arr.spring_child_anchor_m  # (2, 2, 3)
+    e = _AXES[:, None, :]
+    v_par = np.sum(v * e, axis=-1, keepdims=True) * e
+    v_perp = v - v_par
+    c0 = np.sum(u * u, -1) + np.sum(v * v, -1) - 2 * np.sum(u * v_par, -1)
+    p = np.sum(u * v_perp, -1)
+    qq = np.sum(u * np.cross(np.broadcast_to(e, v.shape), v), -1)
+    return c0, p, qq
+
+
+def spring_lengths(design: TailDesign, q: np.ndarray, order: int = 0):
+    """Lengths of all springs and their derivatives with respect to their joint angle.
+
+    Parameters
+    ----------
+    design : TailDesign
+    q : array_like, shape (..., 2N)
+        Joint angles [rad], chain order.
+    order : {0, 1, 2}
+
+    Returns
+    -------
+    tuple of ndarray, each shape (..., 2N, 2)
+        ``(L,)``, ``(L, dL)`` or ``(L, dL, d2L)``: for every joint (chain order) its two
+        springs [m, m/rad, m/rad^2].
+    """
+    q = np.asarray(q, dtype=float)
+    c0, p, qq = _coefficients(design)
+    n_joint = q.shape[-1]
+    kind = np.arange(n_joint) % 2  # 0 beta, 1 gamma
+    c0, p, qq = c0[kind], p[kind], qq[kind]  # (2N, 2)
+    c, s = np.cos(q)[..., None], np.sin(q)[..., None]
+    l2 = c0 - 2 * (p * c + qq * s)
+    length = np.sqrt(l2)
+    if order == 0:
+        return (length,)
+    dl2 = 2 * (p * s - qq * c)
+    dl = dl2 / (2 * length)
+    if order == 1:
+        return length, dl
+    d2l2 = 2 * (p * c + qq * s)
+    d2l = (d2l2 / 2 - dl * dl) / length
+    return length, dl, d2l
+
+
+def spring_energy(design: TailDesign, q: np.ndarray, order: int = 0):
+    """Elastic potential, and optionally its gradient and (diagonal) Hessian.
+
+    Returns
+    -------
+    energy : ndarray, shape (...)  [J]
+    grad : ndarray, shape (..., 2N)  [N m/rad]   (order >= 1)
+    hess_diag : ndarray, shape (..., 2N)  [N m/rad^2]   (order >= 2; the Hessian is diagonal)
+    """
+    arr = design.arrays
+    k = np.repeat(arr.sub_stiffness_N_per_m, 2)[:, None]  # (2N, 1)
+    f0 = np.repeat(arr.sub_preload_N, 2)[:, None]
+    out = spring_lengths(design, q, order=max(order, 0))
+    stretch = out[0] - design.spring_rest_length_m
+    energy = np.sum(0.5 * k * stretch**2 + f0 * stretch, axis=(-1, -2))
+    if order == 0:
+        return energy
+    force = k * stretch + f0
+    grad = np.sum(force * out[1], axis=-1)
+    if order == 1:
+        return energy, grad
+    hess = np.sum(k * out[1] ** 2 + force * out[2], axis=-1)
+    return energy, grad, hess
+
+
+def spring_anchor_positions(design: TailDesign, pose: TailPose) -> tuple[np.ndarray, np.ndarray]:
+    """Both anchors of every spring in the base frame, from Table 1 literally.
+
+    Returns
+    -------
+    first, second : ndarray, shape (..., N, 2, 2, 3)
+        Indexed ``[subsegment i, joint h (beta, gamma), spring n, xyz]`` [m]; ``first`` is
+        the anchor nearer the base (q = 1 in Table 1).
+    """
+    r = design.spring_radius_m
+    dj, dd = design.spring_joint_offset_m, design.spring_disk_offset_m
+    sgn = np.array([1.0, -1.0])
+    batch = pose.disk_center_m.shape[:-2]
+    eye = np.broadcast_to(np.eye(3), batch + (1, 3, 3))
+    zero = np.zeros(batch + (1, 3))
+    prev_r = np.concatenate([eye, pose.disk2base[..., :-1, :, :]], axis=-3)  # R_dsk,i-1
+    prev_p = np.concatenate([zero, pose.disk_center_m[..., :-1, :]], axis=-2)
+    local = np.zeros((4, 2, 3))  # [beta first, beta second, gamma first, gamma second]
+    local[0, :, 0], local[0, :, 2] = sgn * r, dd
+    local[1, :, 0], local[1, :, 2] = sgn * r, -dj
+    local[2, :, 1], local[2, :, 2] = sgn * r, dj
+    local[3, :, 1], local[3, :, 2] = sgn * r, -dd  # mirror reading of the tip anchor
+
+    def place(p, rot, loc):  # p (..., N, 3), rot (..., N, 3, 3), loc (2, 3) -> (..., N, 2, 3)
+        return p[..., :, None, :] + np.einsum("...nij,sj->...nsi", rot, loc)
+
+    first = np.stack(
+        [place(prev_p, prev_r, local[0]), place(pose.joint_center_m, pose.joint2base, local[2])],
+        axis=-3,
+    )
+    second = np.stack(
+        [
+            place(pose.joint_center_m, pose.joint2base, local[1]),
+            place(pose.disk_center_m, pose.disk2base, local[3]),
+        ],
+        axis=-3,
+    )
+    return first, second
