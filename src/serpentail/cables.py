@@ -91,8 +91,9 @@ def cable_pieces(design: TailDesign, q: np.ndarray, order: int = 0) -> CablePiec
     d_gg = apply(ry @ rx2)
 
     def second(di, dj, dij, li, lj):
-        return (np.einsum("...k,...k->...", di, dj) + np.einsum("...k,...k->...", d, dij)
-                - li * lj) / length
+        return (
+            np.einsum("...k,...k->...", di, dj) + np.einsum("...k,...k->...", d, dij) - li * lj
+        ) / length
 
     h_bb = second(d_b, d_b, d_bb, dl_b, dl_b)
     h_bg = second(d_b, d_g, d_bg, dl_b, dl_g)

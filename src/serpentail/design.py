@@ -15,7 +15,6 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
 
 import numpy as np
 
@@ -25,6 +24,9 @@ __all__ = ["Segment", "TailDesign", "TailArrays", "check_number"]
 
 #: Two cable angles closer than this (rad) are treated as the same hole.
 DUPLICATE_ANGLE_TOL_RAD = 1e-9
+#: Spring anchors whose straight-tail distance is below this (m) coincide: the spring
+#: direction would be undefined.
+ANCHOR_GAP_TOL_M = 1e-6
 
 
 def check_number(key: str, value: object, unit: str, rule: str, *, integer: bool = False) -> float:
@@ -57,7 +59,10 @@ def check_number(key: str, value: object, unit: str, rule: str, *, integer: bool
         )
     if integer and not float(value).is_integer():
         raise DesignError(f"{key} = {value!r}: must be a whole number")
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:
+        raise DesignError(f"{key} = {value!r}{unit_txt}: too large") from None
     if not math.isfinite(x):
         raise DesignError(f"{key} = {value!r}{unit_txt}: must be a finite number")
     allowed = {
@@ -100,7 +105,16 @@ class Segment:
     disk_mass_kg: float | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "cable_angles_rad", tuple(float(a) for a in self.cable_angles_rad))
+        try:
+            angles = tuple(self.cable_angles_rad)
+        except TypeError:
+            raise DesignError(
+                f"Segment.cable_angles_rad = {self.cable_angles_rad!r}: must be a sequence of "
+                f"angles in rad"
+            ) from None
+        for k, a in enumerate(angles):
+            check_number(f"Segment.cable_angles_rad[{k + 1}]", a, "rad", "finite")
+        object.__setattr__(self, "cable_angles_rad", tuple(float(a) for a in angles))
         self.validate("Segment")
 
     def validate(self, where: str) -> None:
@@ -216,6 +230,7 @@ class TailDesign:
             raise DesignError(f"name = {self.name!r}: must be a string")
         for key, unit, rule in _SCALAR_RULES:
             check_number(key, getattr(self, key), unit, rule)
+        check_number("joint_limit_rad", self.joint_limit_rad, "rad", "finite")
         check_number(
             "joint_limit_rad (in deg)", math.degrees(self.joint_limit_rad), "deg", "(0,90)"
         )
@@ -224,11 +239,12 @@ class TailDesign:
                 f"spring_radius_m = {self.spring_radius_m:g} m: must be smaller than "
                 f"hole_radius_m = {self.hole_radius_m:g} m"
             )
+        offsets = self.spring_disk_offset_m + self.spring_joint_offset_m
         for label, gap in (
-            ("beta", self.disk_to_joint_m - self.spring_disk_offset_m - self.spring_joint_offset_m),
-            ("gamma", self.joint_to_disk_m - self.spring_disk_offset_m - self.spring_joint_offset_m),
+            ("beta", self.disk_to_joint_m - offsets),
+            ("gamma", self.joint_to_disk_m - offsets),
         ):
-            if abs(gap) < 1e-6:
+            if abs(gap) < ANCHOR_GAP_TOL_M:
                 raise DesignError(
                     f"spring anchors coincide: the straight {label} springs would have zero "
                     f"length (spring_disk_offset_m + spring_joint_offset_m equals the link "

@@ -62,7 +62,9 @@ def multipliers(grad: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, str]
     return lam_nn, "nnls"
 
 
-def reduced_hessian_margin(hess: np.ndarray, strong_normals: np.ndarray) -> tuple[float, np.ndarray]:
+def reduced_hessian_margin(
+    hess: np.ndarray, strong_normals: np.ndarray
+) -> tuple[float, np.ndarray]:
     """Smallest eigenvalue of the Hessian on the tangent space of the strongly active set.
 
     Constraints with a positive multiplier are "strong".  Weakly active ones (zero

@@ -297,9 +297,10 @@ def _newton(design, lcmd, q, active, stop_sign, tol, max_iter=40):
     t_a = np.linalg.lstsq(jaf.T, -ev.grad[free], rcond=None)[0] if len(idx) else np.zeros(0)
     r1, r2 = residual(ev, t_a)
     for it in range(1, max_iter + 1):
-        if np.max(np.abs(r1), initial=0) <= 0.05 * tol.equilibrium_Nm and np.max(
-            np.abs(r2), initial=0
-        ) <= 0.05 * tol.length_m:
+        if (
+            np.max(np.abs(r1), initial=0) <= 0.05 * tol.equilibrium_Nm
+            and np.max(np.abs(r2), initial=0) <= 0.05 * tol.length_m
+        ):
             return q, t_a, it - 1, True
         t_full = np.zeros(len(lcmd))
         t_full[idx] = t_a
@@ -432,9 +433,7 @@ def _local_solve(design, lcmd, q0, tol, warm: _Candidate | None = None):
     cand = _active_set(design, lcmd, q, active, stop_sign, tol)
     if cand is None:
         # SLSQP's active set can be off by several constraints; start from nothing active
-        cand = _active_set(
-            design, lcmd, q, np.zeros_like(active), np.zeros_like(stop_sign), tol
-        )
+        cand = _active_set(design, lcmd, q, np.zeros_like(active), np.zeros_like(stop_sign), tol)
     if cand is None:
         return _Candidate(q, active, stop_sign, int(res.nit), f"SLSQP: {res.message}"), False
     cand.nit += int(res.nit)

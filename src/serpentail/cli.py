@@ -1,0 +1,212 @@
+"""The ``serpentail`` command line.
+
+Exit codes: 0 success; 2 bad input (arguments, design file or command); 3 no verified
+equilibrium was found; 4 only an unstable equilibrium was found; 1 an internal error
+(a bug: please report it with ``--debug`` output).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+
+import numpy as np
+
+from . import __version__
+from .cables import cable_lengths, straight_cable_lengths
+from .design import TailDesign
+from .errors import CommandError, DesignError, SerpentailError
+from .kinematic_model import uniform_bend
+from .statics import StaticEquilibrium, Tolerances, solve_statics
+
+EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_NO_EQUILIBRIUM, EXIT_UNSTABLE = 0, 1, 2, 3, 4
+
+
+class _InputError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error message (and exit code 2)."""
+
+    def error(self, message: str):  # noqa: D102
+        raise _InputError(f"{self.prog}: {message}")
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="serpentail",
+        description="Kinematics and exact statics of cable-driven serpentine robotic tails.",
+    )
+    parser.add_argument("--version", action="version", version=f"serpentail {__version__}")
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser)
+    solve = sub.add_parser(
+        "solve",
+        help="static equilibrium for commanded cable lengths",
+        description=(
+            "Solve the exact statics (unilateral cables, joint stops, stability) of a tail. "
+            "Without a command the cables are commanded to their straight-tail lengths."
+        ),
+    )
+    solve.add_argument("--design", metavar="FILE", help="design TOML (default: the paper's tail)")
+    cmd = solve.add_mutually_exclusive_group()
+    cmd.add_argument(
+        "--bend-deg",
+        nargs="+",
+        type=float,
+        metavar="DEG",
+        help="uniform-bend command: beta_1..beta_n then gamma_1..gamma_n, per segment [deg]",
+    )
+    cmd.add_argument(
+        "--lengths-mm",
+        nargs="+",
+        type=float,
+        metavar="MM",
+        help="commanded cable lengths in cable order 1-1, 1-2, ..., [mm]",
+    )
+    solve.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    solve.add_argument("--debug", action="store_true", help="show tracebacks")
+    show = sub.add_parser("design", help="print a design as TOML (default: the paper's tail)")
+    show.add_argument("--design", metavar="FILE", help="design TOML to normalise and print")
+    show.add_argument("--debug", action="store_true", help="show tracebacks")
+    return parser
+
+
+def _load_design(path: str | None) -> TailDesign:
+    return TailDesign.paper() if path is None else TailDesign.from_toml(path)
+
+
+def _commanded_lengths(design: TailDesign, args) -> np.ndarray:
+    if args.bend_deg is not None:
+        n = design.n_segments
+        if len(args.bend_deg) != 2 * n:
+            raise CommandError(
+                f"--bend-deg: need {2 * n} values for {n} segments (beta_1..beta_{n} then "
+                f"gamma_1..gamma_{n}, deg), got {len(args.bend_deg)}"
+            )
+        q = uniform_bend(design, args.bend_deg[:n], args.bend_deg[n:])
+        return cable_lengths(design, q)
+    if args.lengths_mm is not None:
+        if len(args.lengths_mm) != design.n_cables:
+            raise CommandError(
+                f"--lengths-mm: need {design.n_cables} lengths in mm (cables "
+                f"{' '.join(design.cable_names)}), got {len(args.lengths_mm)}"
+            )
+        return np.asarray(args.lengths_mm, dtype=float) * 1e-3
+    return straight_cable_lengths(design)
+
+
+def format_table(eq: StaticEquilibrium) -> str:
+    """Human-readable report of an equilibrium."""
+    d = eq.design
+    margin = "inf" if not np.isfinite(eq.stability_margin) else f"{eq.stability_margin:.4g}"
+    state = "stable" if eq.stable else "UNSTABLE"
+    lines = [
+        f"{d.name or 'tail'}: {'equilibrium' if eq.success else 'NO VERIFIED EQUILIBRIUM'}"
+        f" ({state}, stability margin {margin} N m/rad^2)",
+        "",
+        f"{'joint':>5}  {'beta [deg]':>11}  {'gamma [deg]':>11}  stop reaction [N m]",
+    ]
+    for i, (b, g) in enumerate(zip(eq.beta_deg, eq.gamma_deg, strict=True)):
+        stops = []
+        for h, name in ((0, "beta"), (1, "gamma")):
+            m = 2 * i + h
+            if eq.stop_sign[m]:
+                stops.append(f"{name} {eq.stop_reactions_Nm[m]:.4g}")
+        b, g = round(float(b), 4) + 0.0, round(float(g), 4) + 0.0  # no "-0.0000"
+        lines.append(f"{i + 1:>5}  {b:>11.4f}  {g:>11.4f}  {', '.join(stops)}".rstrip())
+    lines += [
+        "",
+        f"{'cable':>5}  {'commanded [mm]':>14}  {'path [mm]':>10}  {'tension [N]':>11}  state",
+    ]
+    for n, lc, path, t, taut in zip(
+        d.cable_names,
+        eq.commanded_lengths_m,
+        eq.cable_lengths_m,
+        eq.tensions_N,
+        eq.taut,
+        strict=True,
+    ):
+        lines.append(
+            f"{n:>5}  {lc * 1e3:>14.4f}  {path * 1e3:>10.4f}  {t:>11.4f}  "
+            f"{'taut' if taut else 'slack'}"
+        )
+    vec = lambda v, s=1.0: "[" + ", ".join(f"{x * s:.4g}" for x in v) + "]"  # noqa: E731
+    r = eq.residuals
+    lines += [
+        "",
+        f"base force [N] (tail on mount): {vec(eq.base_force_N)}",
+        f"base moment [N m] about base origin: {vec(eq.base_moment_Nm)}",
+        f"tail COM [mm]: {vec(eq.com_m, 1e3)}   tip [mm]: {vec(eq.tip_position_m, 1e3)}",
+        f"residuals: equilibrium {r.equilibrium_Nm:.2g} N m, taut length "
+        f"{r.length_error_m:.2g} m, slack violation {r.slack_violation_m:.2g} m",
+        f"status: {eq.message}",
+    ]
+    return "\n".join(lines)
+
+
+def _run(args) -> int:
+    if args.command == "design":
+        print(_load_design(args.design).to_toml(), end="")
+        return EXIT_OK
+    design = _load_design(args.design)
+    lengths = _commanded_lengths(design, args)
+    eq = solve_statics(design, lengths)
+    if args.json:
+        print(json.dumps(eq.to_dict(), indent=2))
+    else:
+        print(format_table(eq))
+    if eq.success:
+        return EXIT_OK
+    print(f"serpentail solve: {eq.message}", file=sys.stderr)
+    balanced = not eq.residuals.failures(Tolerances())
+    return EXIT_UNSTABLE if balanced and not eq.stable else EXIT_NO_EQUILIBRIUM
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``serpentail`` console script; returns the exit code."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv
+    want_json = "--json" in argv
+    parser = _build_parser()
+
+    def fail(kind: str, message: str, code: int) -> int:
+        print(message, file=sys.stderr)
+        if want_json:
+            print(json.dumps({"success": False, "error": {"kind": kind, "message": message}}))
+        return code
+
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            parser.print_help()
+            return EXIT_INPUT
+        return _run(args)
+    except BrokenPipeError:  # e.g. `serpentail solve --json | head`: not an error of ours
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
+    except _InputError as exc:
+        return fail("usage", str(exc), EXIT_INPUT)
+    except (DesignError, CommandError) as exc:
+        if debug:
+            raise
+        kind = "design" if isinstance(exc, DesignError) else "command"
+        return fail(kind, f"serpentail: {exc}", EXIT_INPUT)
+    except SerpentailError as exc:
+        if debug:
+            raise
+        return fail("solver", f"serpentail: {exc}", EXIT_NO_EQUILIBRIUM)
+    except Exception as exc:  # a bug: never show a traceback unless asked to
+        if debug:
+            raise
+        return fail(
+            "internal", f"serpentail: internal error: {exc!r} (rerun with --debug)", EXIT_INTERNAL
+        )
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
