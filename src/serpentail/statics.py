@@ -260,6 +260,9 @@ ACTIVE_LENGTH_M = 1e-7
 ACTIVE_LIMIT_RAD = 1e-7
 #: Largest joint step of one Newton iteration [rad].
 MAX_NEWTON_STEP_RAD = 0.2
+#: First penalty of the augmented-Lagrangian fallback [N/m]: a cable then acts like a
+#: spring of this stiffness, comparable to the tail's own springs.
+AL_INITIAL_PENALTY_N_PER_M = 1e4
 #: Size of the step off a saddle, along the negative-curvature direction [rad].
 SADDLE_STEP_RAD = 0.05
 
@@ -417,27 +420,127 @@ def _slsqp(design, lcmd, q0, maxiter=500):
     return res
 
 
+def _augmented_lagrangian(design, lcmd, q0, max_outer=40):
+    """Bound-constrained augmented-Lagrangian descent (L-BFGS-B inner solves).
+
+    Slower than SLSQP but it does not stall on bad active-set guesses; it hands a point
+    near the solution to the active-set Newton polish.
+    """
+    lim = design.joint_limit_rad
+    lam = np.zeros(len(lcmd))
+    rho = AL_INITIAL_PENALTY_N_PER_M
+    q = np.clip(q0, -lim, lim)
+    violation_prev = np.inf
+    nit = 0
+
+    def fun(x):
+        ev = evaluate(design, x, order=1)
+        shifted = np.maximum(0.0, lam + rho * (ev.lengths_m - lcmd))
+        phi = ev.energy_J + (np.sum(shifted**2) - np.sum(lam**2)) / (2 * rho)
+        return phi, ev.grad + ev.jac.T @ shifted
+
+    for _ in range(max_outer):
+        res = minimize(
+            fun,
+            q,
+            jac=True,
+            method="L-BFGS-B",
+            bounds=[(-lim, lim)] * len(q),
+            options={"maxiter": 2000, "gtol": 1e-11, "ftol": 1e-15},
+        )
+        q = res.x
+        nit += int(res.nit)
+        c = evaluate(design, q, order=1).lengths_m - lcmd
+        lam = np.maximum(0.0, lam + rho * c)
+        violation = float(np.max(np.maximum(c, -lam / rho)))
+        if violation < 1e-9:
+            break
+        if violation > 0.25 * violation_prev:
+            rho *= 10.0
+        violation_prev = violation
+    return q, nit
+
+
+def _restore_feasibility(design, lcmd, q0, n_starts=8):
+    """A configuration within the limits where no cable is longer than commanded.
+
+    Minimises the squared length excess from ``q0`` and from seeded random starts (the
+    feasible set can be disconnected).  Returns ``(q, worst_excess_m)`` of the best try.
+    """
+    lim = design.joint_limit_rad
+    rng = np.random.default_rng(0)
+
+    def fun(x):
+        ev = evaluate(design, x, order=1)
+        excess = np.maximum(ev.lengths_m - lcmd, 0.0)
+        return 0.5 * np.sum(excess**2), ev.jac.T @ excess
+
+    best_q, best_excess = np.clip(q0, -lim, lim), np.inf
+    starts = [best_q] + [rng.uniform(-lim, lim, len(q0)) for _ in range(n_starts - 1)]
+    for start in starts:
+        res = minimize(
+            fun,
+            start,
+            jac=True,
+            method="L-BFGS-B",
+            bounds=[(-lim, lim)] * len(q0),
+            options={"maxiter": 1000, "gtol": 1e-14, "ftol": 1e-16},
+        )
+        excess = float(np.max(evaluate(design, res.x, order=1).lengths_m - lcmd))
+        if excess < best_excess:
+            best_q, best_excess = res.x, excess
+        if best_excess <= 0:
+            break
+    return best_q, best_excess
+
+
 def _local_solve(design, lcmd, q0, tol, warm: _Candidate | None = None):
-    """Warm active-set Newton if possible, else SLSQP followed by the active-set polish."""
+    """Warm active-set Newton if possible; else a descent phase and the active-set polish.
+
+    The descent phase is SLSQP, and an augmented-Lagrangian search when SLSQP's end point
+    does not lead the polish to a KKT point.
+    """
     if warm is not None:
         cand = _active_set(design, lcmd, warm.q, warm.active, warm.stop_sign, tol)
         if cand is not None:
-            cand.note = "warm start"
-            return cand
-    res = _slsqp(design, lcmd, q0)
-    q = np.asarray(res.x, dtype=float)
-    lengths = evaluate(design, q, order=1).lengths_m
-    active = lengths >= lcmd - ACTIVE_LENGTH_M
+            cand.note = "converged (warm start)"
+            return cand, True
     lim = design.joint_limit_rad
-    stop_sign = np.where(np.abs(q) >= lim - ACTIVE_LIMIT_RAD, np.sign(q), 0).astype(int)
-    cand = _active_set(design, lcmd, q, active, stop_sign, tol)
-    if cand is None:
-        # SLSQP's active set can be off by several constraints; start from nothing active
-        cand = _active_set(design, lcmd, q, np.zeros_like(active), np.zeros_like(stop_sign), tol)
-    if cand is None:
-        return _Candidate(q, active, stop_sign, int(res.nit), f"SLSQP: {res.message}"), False
-    cand.nit += int(res.nit)
-    return cand, True
+    nit = 0
+    notes = []
+    for phase in ("SLSQP", "augmented Lagrangian", "feasibility restoration"):
+        if phase == "SLSQP":
+            res = _slsqp(design, lcmd, q0)
+            q, it = np.asarray(res.x, dtype=float), int(res.nit)
+            notes.append(f"SLSQP: {res.message}")
+        elif phase == "augmented Lagrangian":
+            q, it = _augmented_lagrangian(design, lcmd, q0)
+            notes.append("augmented Lagrangian: no KKT point")
+        else:
+            q_feasible, excess = _restore_feasibility(design, lcmd, q0)
+            if excess > ACTIVE_LENGTH_M:
+                names = design.cable_names
+                over = evaluate(design, q_feasible, order=1).lengths_m - lcmd
+                worst = int(np.argmax(over))
+                notes.append(
+                    f"the commands look infeasible within the joint limits: the best "
+                    f"configuration found still has cable {names[worst]} "
+                    f"{over[worst] * 1e3:.3g} mm longer than commanded"
+                )
+                break
+            res = _slsqp(design, lcmd, q_feasible)
+            q, it = np.asarray(res.x, dtype=float), int(res.nit)
+            notes.append("no KKT point from a restored feasible start")
+        nit += it
+        lengths = evaluate(design, q, order=1).lengths_m
+        active = lengths >= lcmd - ACTIVE_LENGTH_M
+        stop_sign = np.where(np.abs(q) >= lim - ACTIVE_LIMIT_RAD, np.sign(q), 0).astype(int)
+        cand = _active_set(design, lcmd, q, active, stop_sign, tol)
+        if cand is not None:
+            cand.nit += nit
+            cand.note = f"converged ({phase})"
+            return cand, True
+    return _Candidate(q, active, stop_sign, nit, "; ".join(notes)), False
 
 
 def _build(design, lcmd, cand: _Candidate, tol: Tolerances, nit: int, note: str):
@@ -571,13 +674,7 @@ def solve_statics(
         found = []
         starts = [(start, warm_cand)] if attempt == 0 else start
         for q_start, w in starts:
-            cand, ok = (
-                (_local_solve(design, lcmd, q_start, tol, w), True)
-                if w is not None
-                else _local_solve(design, lcmd, q_start, tol)
-            )
-            if isinstance(cand, tuple):  # warm path returns a bare candidate
-                cand, ok = cand
+            cand, ok = _local_solve(design, lcmd, q_start, tol, w)
             total_nit += cand.nit
             result, direction = _build(design, lcmd, cand, tol, total_nit, cand.note or "converged")
             if not ok:
