@@ -18,6 +18,7 @@ force recursion of :mod:`serpentail.loads`) and complementarity conditions.
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from dataclasses import dataclass, field
 
@@ -678,11 +679,12 @@ def solve_statics(
             total_nit += cand.nit
             result, direction = _build(design, lcmd, cand, tol, total_nit, cand.note or "converged")
             if not ok:
-                result = _failed(result, f"no equilibrium found ({cand.note})")
+                result = _failed(result, tol, f"no equilibrium found ({cand.note})")
             found.append((result, direction))
         good = [f for f in found if f[0].success]
         if not good:
-            best = min((f[0] for f in found), key=lambda r: r.residuals.equilibrium_Nm)
+            if best is None:  # keep a verified saddle over an unverified point
+                best = min((f[0] for f in found), key=lambda r: r.residuals.equilibrium_Nm)
             break
         stable = [f for f in good if f[0].stable]
         if stable or not require_stable:
@@ -693,20 +695,18 @@ def solve_statics(
         best = saddle
         step = SADDLE_STEP_RAD * direction / max(np.max(np.abs(direction)), 1e-300)
         start = [(saddle.q + step, None), (saddle.q - step, None)]
-    assert best is not None
     if require_stable and best.success and not best.stable:
         best = _failed(
             best,
+            tol,
             f"only an unstable equilibrium was found (stability margin "
             f"{best.stability_margin:.3g} N m/rad^2) after {max_saddle_escapes} escapes",
         )
     return best
 
 
-def _failed(result: StaticEquilibrium, why: str) -> StaticEquilibrium:
-    import dataclasses
-
-    failures = result.residuals.failures(Tolerances())
+def _failed(result: StaticEquilibrium, tol: Tolerances, why: str) -> StaticEquilibrium:
+    failures = result.residuals.failures(tol)
     detail = f"{why}; " + "; ".join(failures) if failures else why
     return dataclasses.replace(result, success=False, message=detail)
 
