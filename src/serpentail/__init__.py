@@ -12,14 +12,20 @@ Conventions (frames, signs, numbering, and the readings of the paper) are in
 ``docs/model.md``.
 """
 
-from .cables import cable_jacobian, cable_lengths, straight_cable_lengths
+from .cables import (
+    cable_jacobian,
+    cable_lengths,
+    check_cable_lengths,
+    straight_cable_lengths,
+)
 from .design import Segment, TailDesign
+from .equilibrium import Residuals, StaticEquilibrium, Tolerances
 from .errors import CommandError, DesignError, SerpentailError, SolverError
 from .kinematic_model import KinematicSolution, solve_kinematic, uniform_bend, uniform_bend_rad
 from .kinematics import TailPose, forward_kinematics, join_angles, split_angles
 from .loads import base_wrench, joint_moments
 from .potential import potential_energy
-from .statics import Residuals, StaticEquilibrium, Tolerances, require_success, solve_statics
+from .statics import require_success, solve_statics
 
 __version__ = "0.1.0"
 
@@ -38,6 +44,7 @@ __all__ = [
     "base_wrench",
     "cable_jacobian",
     "cable_lengths",
+    "check_cable_lengths",
     "forward_kinematics",
     "join_angles",
     "joint_moments",

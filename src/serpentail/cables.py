@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .design import TailDesign
+from .errors import CommandError
 from .kinematics import TailPose, forward_kinematics, split_angles
 from .rotations import rot_x_derivatives, rot_y_derivatives
 
@@ -28,6 +29,7 @@ __all__ = [
     "straight_cable_lengths",
     "hole_positions",
     "cable_lengths_from_holes",
+    "check_cable_lengths",
 ]
 
 
@@ -159,3 +161,23 @@ def cable_lengths_from_holes(design: TailDesign, q: np.ndarray) -> np.ndarray:
     prev = np.concatenate([base, holes[..., :-1, :]], axis=-2)
     pieces = np.linalg.norm(holes - prev, axis=-1)  # Eqs. (6)-(7)
     return np.sum(np.where(design.arrays.cable_mask, pieces, 0.0), axis=-1)
+
+
+def check_cable_lengths(design: TailDesign, lengths_m) -> np.ndarray:
+    """Validate a vector of commanded cable lengths and return it as float array [m]."""
+    try:
+        lengths = np.asarray(lengths_m, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise CommandError(f"cable lengths must be numbers in m: {exc}") from None
+    if lengths.shape != (design.n_cables,):
+        raise CommandError(
+            f"cable lengths: need {design.n_cables} values in m (cables "
+            f"{', '.join(design.cable_names)}), got shape {lengths.shape}"
+        )
+    bad = ~np.isfinite(lengths) | (lengths <= 0)
+    if np.any(bad):
+        c = int(np.argmax(bad))
+        raise CommandError(
+            f"cable {design.cable_names[c]} length = {lengths[c]!r} m: must be finite and > 0"
+        )
+    return lengths

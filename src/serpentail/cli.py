@@ -17,9 +17,10 @@ import numpy as np
 from . import __version__
 from .cables import cable_lengths, straight_cable_lengths
 from .design import TailDesign
+from .equilibrium import StaticEquilibrium, Tolerances
 from .errors import CommandError, DesignError, SerpentailError
 from .kinematic_model import uniform_bend
-from .statics import StaticEquilibrium, Tolerances, solve_statics
+from .statics import solve_statics
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_NO_EQUILIBRIUM, EXIT_UNSTABLE = 0, 1, 2, 3, 4
 

@@ -13,10 +13,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from .cables import cable_pieces
+from .cables import cable_pieces, check_cable_lengths
 from .design import TailDesign
 from .errors import CommandError
-from .kinematics import join_angles
+from .kinematics import JointAngles, join_angles
 
 __all__ = ["uniform_bend", "uniform_bend_rad", "solve_kinematic", "KinematicSolution"]
 
@@ -63,7 +63,7 @@ def uniform_bend(design: TailDesign, beta_deg: Sequence[float], gamma_deg: Seque
 
 
 @dataclass(frozen=True)
-class KinematicSolution:
+class KinematicSolution(JointAngles):
     """Result of :func:`solve_kinematic`.
 
     Attributes
@@ -93,39 +93,9 @@ class KinematicSolution:
     message: str
     nfev: int
 
-    @property
-    def beta_deg(self) -> np.ndarray:
-        """Every beta joint [deg], base to tip."""
-        return np.degrees(self.q[0::2])
-
-    @property
-    def gamma_deg(self) -> np.ndarray:
-        """Every gamma joint [deg], base to tip."""
-        return np.degrees(self.q[1::2])
-
 
 #: A segment is solved when its imposed lengths match to this (m).
 KINEMATIC_TOL_M = 1e-10
-
-
-def check_lengths(design: TailDesign, lengths_m) -> np.ndarray:
-    """Validate a vector of commanded cable lengths and return it as float array [m]."""
-    try:
-        lengths = np.asarray(lengths_m, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise CommandError(f"cable lengths must be numbers in m: {exc}") from None
-    if lengths.shape != (design.n_cables,):
-        raise CommandError(
-            f"cable lengths: need {design.n_cables} values in m (cables "
-            f"{', '.join(design.cable_names)}), got shape {lengths.shape}"
-        )
-    bad = ~np.isfinite(lengths) | (lengths <= 0)
-    if np.any(bad):
-        c = int(np.argmax(bad))
-        raise CommandError(
-            f"cable {design.cable_names[c]} length = {lengths[c]!r} m: must be finite and > 0"
-        )
-    return lengths
 
 
 def solve_kinematic(
@@ -150,7 +120,7 @@ def solve_kinematic(
     -------
     KinematicSolution
     """
-    lengths = check_lengths(design, lengths_m)
+    lengths = check_cable_lengths(design, lengths_m)
     arr = design.arrays
     n_seg = design.n_segments
     used = np.zeros(design.n_cables, dtype=bool)

@@ -15,7 +15,7 @@ import numpy as np
 from .design import TailDesign
 from .rotations import rot_x, rot_y
 
-__all__ = ["TailPose", "forward_kinematics", "split_angles", "join_angles"]
+__all__ = ["JointAngles", "TailPose", "forward_kinematics", "split_angles", "join_angles"]
 
 
 def split_angles(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -28,6 +28,32 @@ def join_angles(beta: np.ndarray, gamma: np.ndarray) -> np.ndarray:
     """Joint vector ``(..., 2N)`` in chain order from ``beta`` and ``gamma`` ``(..., N)``."""
     beta, gamma = np.broadcast_arrays(np.asarray(beta, float), np.asarray(gamma, float))
     return np.stack([beta, gamma], axis=-1).reshape(beta.shape[:-1] + (2 * beta.shape[-1],))
+
+
+class JointAngles:
+    """Mixin for results that hold a chain-ordered joint vector ``q`` [rad]."""
+
+    q: np.ndarray
+
+    @property
+    def beta_rad(self) -> np.ndarray:
+        """beta_1 .. beta_N [rad], base to tip."""
+        return self.q[..., 0::2]
+
+    @property
+    def gamma_rad(self) -> np.ndarray:
+        """gamma_1 .. gamma_N [rad], base to tip."""
+        return self.q[..., 1::2]
+
+    @property
+    def beta_deg(self) -> np.ndarray:
+        """beta_1 .. beta_N [deg], base to tip."""
+        return np.degrees(self.beta_rad)
+
+    @property
+    def gamma_deg(self) -> np.ndarray:
+        """gamma_1 .. gamma_N [deg], base to tip."""
+        return np.degrees(self.gamma_rad)
 
 
 @dataclass(frozen=True)
