@@ -505,3 +505,22 @@ def test_single_joint_uniform_bend_command_fixes_the_vertex(single_joint):
     _, slope = hand_piece_length_and_slope(d, beta)
     assert t[0] == pytest.approx(moment / -slope, rel=1e-9)
     np.testing.assert_allclose(t[1:], 0.0, atol=1e-12)
+
+
+# --------------------------------------------------------------------------- hard cases
+@pytest.mark.parametrize(
+    "change, bend",
+    [
+        # heavy disks fold the tail onto its stops; the solver must not cycle or climb to a
+        # saddle on the way (this case once failed: Newton left the joint range)
+        ({"disk_mass_kg": 1.0, "tip_disk_mass_kg": 1.0, "joint_center_mass_kg": 1.0}, 15),
+        # a nearly rigid tail: every joint on a stop, cables taut only to ~1e-8 m precision
+        ({"joint_limit_rad": math.radians(0.035)}, 0),
+        ({"joint_limit_rad": math.radians(1.0)}, 0),
+    ],
+)
+def test_hard_cases_solve_and_check_out(paper, change, bend, rng):
+    design = paper.replace(**change)
+    eq = solve_statics(design, bend_lengths(design, [bend, bend], [0, 0]))
+    assert_self_consistent(design, eq)
+    assert_local_minimum(design, eq, rng)
