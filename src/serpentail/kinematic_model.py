@@ -153,18 +153,17 @@ def solve_kinematic(
     for j in range(n_seg):
         sel = np.flatnonzero(used & (arr.cable_segment == j))
 
-        def residual(x, j=j, sel=sel):
+        def configuration(x, j=j):  # segments before j solved, j trial, later ones straight
             b, g = beta.copy(), gamma.copy()
             b[j], g[j] = x
-            q = uniform_bend_rad(design, b, g)
-            return cable_pieces(design, q).length_m[sel].sum(-1) - lengths[sel]
+            return uniform_bend_rad(design, b, g)
+
+        def residual(x, sel=sel):
+            return cable_pieces(design, configuration(x)).length_m[sel].sum(-1) - lengths[sel]
 
         def jacobian(x, j=j, sel=sel):
-            b, g = beta.copy(), gamma.copy()
-            b[j], g[j] = x
-            q = uniform_bend_rad(design, b, g)
-            grad = cable_pieces(design, q, order=1).grad_m[sel][:, slices[j], :]
-            return grad.sum(axis=1)
+            grad = cable_pieces(design, configuration(x), order=1).grad_m
+            return grad[sel][:, slices[j], :].sum(axis=1)
 
         sol = least_squares(
             residual, np.zeros(2), jac=jacobian, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15

@@ -19,10 +19,17 @@ import numpy as np
 from .cables import hole_positions
 from .design import TailDesign
 from .gravity import body_com_positions, body_masses
-from .kinematics import forward_kinematics
+from .kinematics import TailPose, forward_kinematics
 from .springs import spring_anchor_positions
 
-__all__ = ["BodyLoads", "body_loads", "joint_moments", "base_wrench"]
+__all__ = [
+    "BodyLoads",
+    "body_loads",
+    "joint_moments",
+    "base_wrench",
+    "axis_moments",
+    "mount_wrench",
+]
 
 
 @dataclass(frozen=True)
@@ -36,12 +43,15 @@ class BodyLoads:
     mount_force_N, mount_moment_Nm : ndarray, shape (3,)
         Loads that the first subsegment's springs and the cables apply directly to the
         mount (the base plate and the actuators behind it), about the base origin.
+    pose : TailPose
+        The configuration the loads were computed in.
     """
 
     force_N: np.ndarray
     moment_Nm: np.ndarray
     mount_force_N: np.ndarray
     mount_moment_Nm: np.ndarray
+    pose: TailPose
 
 
 def _unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -101,7 +111,25 @@ def body_loads(design: TailDesign, q: np.ndarray, tensions_N: np.ndarray) -> Bod
         for i in range(1, end + 1):
             f = -t * u[i - 1] + (t * u[i] if i < end else 0.0)
             add(2 * (i - 1) + 1, path[i], f)
-    return BodyLoads(force, moment, mount_f, mount_m)
+    return BodyLoads(force, moment, mount_f, mount_m, pose)
+
+
+def axis_moments(loads: BodyLoads) -> np.ndarray:
+    """Axis component of the internal moment at every joint (Eq. 10), ``(2N,)`` [N m]."""
+    pose = loads.pose
+    suffix_f = np.flip(np.cumsum(np.flip(loads.force_N, 0), 0), 0)
+    suffix_m = np.flip(np.cumsum(np.flip(loads.moment_Nm, 0), 0), 0)
+    # moment about the joint center o_m: sum (p - o_m) x f = M_O - o_m x F   (Eqs. 13-15)
+    about_joint = suffix_m - np.cross(pose.joint_origins_m, suffix_f)
+    return np.einsum("mi,mi->m", about_joint, pose.joint_axes)
+
+
+def mount_wrench(loads: BodyLoads):
+    """``(force_N, moment_Nm, joint1_force_N, joint1_moment_Nm)`` on the mount; see
+    :func:`base_wrench`."""
+    joint_f = loads.force_N.sum(0)
+    joint_m = loads.moment_Nm.sum(0)
+    return (joint_f + loads.mount_force_N, joint_m + loads.mount_moment_Nm, joint_f, joint_m)
 
 
 def joint_moments(design: TailDesign, q: np.ndarray, tensions_N: np.ndarray) -> np.ndarray:
@@ -110,13 +138,7 @@ def joint_moments(design: TailDesign, q: np.ndarray, tensions_N: np.ndarray) -> 
     Zero at every free joint of an equilibrium.  At a joint on a stop it equals the
     stop's reaction with opposite sign.
     """
-    loads = body_loads(design, q, tensions_N)
-    pose = forward_kinematics(design, q)
-    suffix_f = np.flip(np.cumsum(np.flip(loads.force_N, 0), 0), 0)
-    suffix_m = np.flip(np.cumsum(np.flip(loads.moment_Nm, 0), 0), 0)
-    # moment about the joint center o_m: sum (p - o_m) x f = M_O - o_m x F   (Eqs. 13-15)
-    about_joint = suffix_m - np.cross(pose.joint_origins_m, suffix_f)
-    return np.einsum("mi,mi->m", about_joint, pose.joint_axes)
+    return axis_moments(body_loads(design, q, tensions_N))
 
 
 def base_wrench(design: TailDesign, q: np.ndarray, tensions_N: np.ndarray):
@@ -127,7 +149,4 @@ def base_wrench(design: TailDesign, q: np.ndarray, tensions_N: np.ndarray):
     total (through the first universal joint, the first springs and the cable eyelets)
     and the part carried by the first universal joint alone, all ``(3,)``.
     """
-    loads = body_loads(design, q, tensions_N)
-    joint_f = loads.force_N.sum(0)
-    joint_m = loads.moment_Nm.sum(0)
-    return (joint_f + loads.mount_force_N, joint_m + loads.mount_moment_Nm, joint_f, joint_m)
+    return mount_wrench(body_loads(design, q, tensions_N))

@@ -31,9 +31,8 @@ from .equilibrium import Residuals, StaticEquilibrium, Tolerances
 from .errors import CommandError, SolverError
 from .gravity import tail_com
 from .kinematic_model import solve_kinematic
-from .kinematics import forward_kinematics
 from .kkt import constraint_normals, multipliers, reduced_hessian_margin
-from .loads import base_wrench, joint_moments
+from .loads import axis_moments, body_loads, mount_wrench
 from .potential import Evaluation, evaluate
 
 __all__ = ["Tolerances", "Residuals", "StaticEquilibrium", "solve_statics", "require_success"]
@@ -217,7 +216,8 @@ def _build(design, lcmd, cand: Candidate, tol: Tolerances, nit: int, note: str):
     margin, direction = reduced_hessian_margin(ev.lagrangian_hessian(tensions), normals[strong])
     stable = margin > tol.stability
 
-    moments = joint_moments(design, q, tensions)  # the force view, independent of ev
+    loads = body_loads(design, q, tensions)  # the force view, independent of ev
+    moments = axis_moments(loads)
     signed_stop = -cand.stop_sign * reactions
     lengths = ev.lengths_m
     taut = cand.active
@@ -230,8 +230,8 @@ def _build(design, lcmd, cand: Candidate, tol: Tolerances, nit: int, note: str):
         negative_stop_reaction_Nm=float(max(0.0, -reactions.min(initial=0.0))),
         limit_violation_rad=float(max(0.0, np.max(np.abs(q)) - lim)),
     )
-    pose = forward_kinematics(design, q)
-    f_base, m_base, f_j1, m_j1 = base_wrench(design, q, tensions)
+    pose = loads.pose
+    f_base, m_base, f_j1, m_j1 = mount_wrench(loads)
     failures = residuals.failures(tol)
     return StaticEquilibrium(
         design=design,
