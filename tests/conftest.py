@@ -33,13 +33,12 @@ def make_three_segment() -> TailDesign:
     deg = math.radians
     segs = (
         Segment(2, (deg(10.0), deg(135.0), deg(250.0)), 6000.0, 1.5),
-        Segment(3, (deg(45.0), deg(100.0), deg(200.0), deg(290.0)), 4000.0, 0.8,
-                disk_mass_kg=0.045),
+        Segment(
+            3, (deg(45.0), deg(100.0), deg(200.0), deg(290.0)), 4000.0, 0.8, disk_mass_kg=0.045
+        ),
         Segment(2, (deg(-30.0), deg(80.0), deg(170.0)), 2000.0, 0.3),
     )
-    return TailDesign.paper().replace(
-        segments=segs, disk_com_offset_m=0.002, name="three segments"
-    )
+    return TailDesign.paper().replace(segments=segs, disk_com_offset_m=0.002, name="three segments")
 
 
 def make_paper_five() -> TailDesign:

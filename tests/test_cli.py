@@ -30,8 +30,15 @@ def test_entry_point_baseline_json():
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     for key in (
-        "beta_deg", "gamma_deg", "tensions_N", "cable_lengths_mm", "commanded_lengths_mm",
-        "taut", "at_limit", "stable", "success",
+        "beta_deg",
+        "gamma_deg",
+        "tensions_N",
+        "cable_lengths_mm",
+        "commanded_lengths_mm",
+        "taut",
+        "at_limit",
+        "stable",
+        "success",
     ):
         assert key in out
     assert out["success"] and out["stable"]
@@ -68,8 +75,19 @@ def test_bend_deg_matches_api(capsys):
 
 def test_lengths_mm_and_design_file(capsys):
     code = main(
-        ["solve", "--design", str(DESIGNS / "paper.toml"), "--lengths-mm",
-         "240", "240", "240", "480", "480", "480", "--json"]
+        [
+            "solve",
+            "--design",
+            str(DESIGNS / "paper.toml"),
+            "--lengths-mm",
+            "240",
+            "240",
+            "240",
+            "480",
+            "480",
+            "480",
+            "--json",
+        ]
     )
     assert code == 0
     out = json.loads(capsys.readouterr().out)

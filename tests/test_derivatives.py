@@ -86,7 +86,7 @@ def test_cable_jacobian_is_zero_beyond_the_cable_end(any_design, rng, random_q):
     jac = cable_jacobian(d, random_q(d, rng))
     ends = d.arrays.cable_end_disk
     for c in range(d.n_cables):
-        assert np.all(jac[c, 2 * ends[c]:] == 0.0)
+        assert np.all(jac[c, 2 * ends[c] :] == 0.0)
         assert np.all(np.abs(jac[c, 0::2][: ends[c]]) > 0.0)  # every beta it spans matters
 
 
@@ -129,8 +129,9 @@ def test_rotation_derivative_helpers(helper, plain, rng):
     np.testing.assert_allclose(d1, num1, rtol=0, atol=1e-9)
     np.testing.assert_allclose(d2, num2, rtol=0, atol=1e-9)
     # d2R/dt2 restricted to the rotation plane is -R there (R = cos/sin of t)
-    np.testing.assert_allclose(d2 + r, np.broadcast_to(_axis_projector(helper), r.shape),
-                               atol=1e-15)
+    np.testing.assert_allclose(
+        d2 + r, np.broadcast_to(_axis_projector(helper), r.shape), atol=1e-15
+    )
 
 
 def _axis_projector(helper) -> np.ndarray:

@@ -18,8 +18,10 @@ from serpentail import (
 
 
 def random_bend(design, rng, max_deg=30.0):
-    return (rng.uniform(-max_deg, max_deg, design.n_segments),
-            rng.uniform(-max_deg, max_deg, design.n_segments))
+    return (
+        rng.uniform(-max_deg, max_deg, design.n_segments),
+        rng.uniform(-max_deg, max_deg, design.n_segments),
+    )
 
 
 @pytest.mark.parametrize("name", ["paper", "three_segment"])

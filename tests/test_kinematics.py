@@ -168,8 +168,9 @@ def test_join_split_round_trip(rng):
 def test_cable_lengths_closed_form_equals_world_holes(any_design, rng, random_q):
     d = any_design
     qs = random_q(d, rng, size=20)
-    np.testing.assert_allclose(cable_lengths(d, qs), cable_lengths_from_holes(d, qs),
-                               rtol=0, atol=1e-14)
+    np.testing.assert_allclose(
+        cable_lengths(d, qs), cable_lengths_from_holes(d, qs), rtol=0, atol=1e-14
+    )
 
 
 def test_paper_straight_cable_lengths(paper):

@@ -149,8 +149,13 @@ def test_zero_gravity_straight_command_gives_straight_tail(paper):
 # --------------------------------------------------------------------------- (c) mirror
 def mirrored_design(design):
     segs = tuple(
-        Segment(s.subsegments, tuple(-a for a in s.cable_angles_rad), s.spring_stiffness_N_per_m,
-                s.spring_preload_N, s.disk_mass_kg)
+        Segment(
+            s.subsegments,
+            tuple(-a for a in s.cable_angles_rad),
+            s.spring_stiffness_N_per_m,
+            s.spring_preload_N,
+            s.disk_mass_kg,
+        )
         for s in design.segments
     )
     return design.replace(segments=segs)
@@ -216,8 +221,9 @@ def test_random_spatial_commands_self_consistent(paper, rng):
 def test_other_designs_solve(name, bent, request):
     d = request.getfixturevalue(name)
     if bent:
-        lengths = bend_lengths(d, np.linspace(10, -10, d.n_segments),
-                               np.linspace(5, -3, d.n_segments))
+        lengths = bend_lengths(
+            d, np.linspace(10, -10, d.n_segments), np.linspace(5, -3, d.n_segments)
+        )
     else:
         lengths = straight_cable_lengths(d)
     eq = solve_statics(d, lengths)
@@ -226,9 +232,7 @@ def test_other_designs_solve(name, bent, request):
 
 def test_single_cable_segment_solves(paper):
     """No uniform-bend start exists for a one-cable segment; the statics still solve."""
-    d = paper.replace(
-        segments=(Segment(2, (0.0,), 5000.0), Segment(2, (math.pi, 1.0), 3000.0))
-    )
+    d = paper.replace(segments=(Segment(2, (0.0,), 5000.0), Segment(2, (math.pi, 1.0), 3000.0)))
     for lengths in (straight_cable_lengths(d), straight_cable_lengths(d) - 0.002):
         assert_self_consistent(d, solve_statics(d, lengths))
 
@@ -309,8 +313,9 @@ def test_antagonistic_mirror_image_is_also_an_equilibrium(paper, antagonistic):
     t_m = stable.tensions_N[PAPER_MIRROR]
     moments = joint_moments(paper, q_m, t_m) - stable.stop_sign * stable.stop_reactions_Nm
     np.testing.assert_allclose(moments, 0.0, atol=1e-8)
-    np.testing.assert_allclose(cable_lengths(paper, q_m), stable.cable_lengths_m[PAPER_MIRROR],
-                               atol=1e-14)
+    np.testing.assert_allclose(
+        cable_lengths(paper, q_m), stable.cable_lengths_m[PAPER_MIRROR], atol=1e-14
+    )
     assert float(potential_energy(paper, q_m)) == pytest.approx(stable.energy_J, rel=1e-12)
 
 
@@ -352,8 +357,17 @@ def test_parallel_sweep_tension_trend(paper):
 # --------------------------------------------------------------------------- (i) to_dict
 def test_to_dict(paper, baseline):
     out = baseline.to_dict()
-    for key in ("beta_deg", "gamma_deg", "tensions_N", "cable_lengths_mm",
-                "commanded_lengths_mm", "taut", "at_limit", "stable", "success"):
+    for key in (
+        "beta_deg",
+        "gamma_deg",
+        "tensions_N",
+        "cable_lengths_mm",
+        "commanded_lengths_mm",
+        "taut",
+        "at_limit",
+        "stable",
+        "success",
+    ):
         assert key in out, key
     names = paper.cable_names
     assert list(out["tensions_N"]) == names == ["1-1", "1-2", "1-3", "2-1", "2-2", "2-3"]
@@ -476,11 +490,17 @@ def test_single_joint_only_cable_1_taut_is_analytic(single_joint):
     assert eq.tensions_N[0] == pytest.approx(expected, rel=1e-9)
     np.testing.assert_array_equal(eq.tensions_N[1:], 0.0)
     np.testing.assert_array_equal(eq.taut, [True, False, False])
+
     # gamma = 0 is the minimum along the constraint curve L_1 = L_1,cmd (not a saddle)
     def energy_on_curve(gamma):
-        b = brentq(lambda x: cable_lengths(d, np.array([x, gamma]))[0] - lengths[0],
-                   0.0, math.radians(30.0), xtol=1e-15)
+        b = brentq(
+            lambda x: cable_lengths(d, np.array([x, gamma]))[0] - lengths[0],
+            0.0,
+            math.radians(30.0),
+            xtol=1e-15,
+        )
         return float(potential_energy(d, np.array([b, gamma])))
+
     e0 = energy_on_curve(0.0)
     assert e0 == pytest.approx(eq.energy_J, rel=1e-10)
     for g in (-3.0, -0.5, 0.5, 3.0):

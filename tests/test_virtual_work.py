@@ -39,13 +39,17 @@ def hand_mass_and_com(design, q):
     for seg in design.segments:
         for _ in range(seg.subsegments):
             tip = i == n - 1
-            m_disk = design.tip_disk_mass_kg if tip else (
-                design.disk_mass_kg if seg.disk_mass_kg is None else seg.disk_mass_kg
+            m_disk = (
+                design.tip_disk_mass_kg
+                if tip
+                else (design.disk_mass_kg if seg.disk_mass_kg is None else seg.disk_mass_kg)
             )
             off = design.tip_com_offset_m if tip else design.disk_com_offset_m
             masses += [design.joint_center_mass_kg, m_disk]
-            points += [pose.joint_center_m[i],
-                       pose.disk_center_m[i] - off * pose.disk2base[i][:, 2]]
+            points += [
+                pose.joint_center_m[i],
+                pose.disk_center_m[i] - off * pose.disk2base[i][:, 2],
+            ]
             i += 1
     masses = np.array(masses)
     total = masses.sum()

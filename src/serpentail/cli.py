@@ -8,6 +8,7 @@ equilibrium was found; 4 only an unstable equilibrium was found; 1 an internal e
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import sys
 from collections.abc import Sequence
@@ -23,6 +24,12 @@ from .kinematic_model import uniform_bend
 from .statics import solve_statics
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_NO_EQUILIBRIUM, EXIT_UNSTABLE = 0, 1, 2, 3, 4
+
+#: Further subcommands, one module each (relative to this package).  Each module defines
+#: ``NAME``, ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int`` (an exit code);
+#: it raises :class:`SerpentailError` subclasses for bad input or failed solves, which
+#: :func:`main` turns into one-line messages and exit codes.
+SUBCOMMAND_MODULES: tuple[str, ...] = ()
 
 
 class _InputError(Exception):
@@ -72,7 +79,16 @@ def _build_parser() -> argparse.ArgumentParser:
     show = sub.add_parser("design", help="print a design as TOML (default: the paper's tail)")
     show.add_argument("--design", metavar="FILE", help="design TOML to normalise and print")
     show.add_argument("--debug", action="store_true", help="show tracebacks")
+    for mod in _subcommands():
+        p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
+        mod.add_arguments(p)
+        if not any(a.dest == "debug" for a in p._actions):
+            p.add_argument("--debug", action="store_true", help="show tracebacks")
     return parser
+
+
+def _subcommands():
+    return [importlib.import_module(f".{name}", __package__) for name in SUBCOMMAND_MODULES]
 
 
 def _load_design(path: str | None) -> TailDesign:
@@ -149,6 +165,9 @@ def format_table(eq: StaticEquilibrium) -> str:
 
 
 def _run(args) -> int:
+    for mod in _subcommands():
+        if args.command == mod.NAME:
+            return mod.run(args)
     if args.command == "design":
         print(_load_design(args.design).to_toml(), end="")
         return EXIT_OK

@@ -134,6 +134,8 @@ class StaticEquilibrium(JointAngles):
     message : str
     tension_rule : str
         How tensions were chosen: ``"unique"``, ``"minimum-norm"`` or ``"nnls"``.
+    method : str
+        The solver that produced it: ``"exact"`` or ``"paper"`` (Sec. 4.2).
     """
 
     design: TailDesign = field(repr=False)
@@ -159,6 +161,7 @@ class StaticEquilibrium(JointAngles):
     success: bool
     message: str
     tension_rule: str = "unique"
+    method: str = "exact"
 
     @property
     def at_limit(self) -> np.ndarray:
@@ -207,5 +210,6 @@ class StaticEquilibrium(JointAngles):
             "tip_rotation": [[float(v) for v in row] for row in self.tip_rotation],
             "residuals": self.residuals.to_dict(),
             "tension_rule": self.tension_rule,
+            "method": self.method,
             "iterations": int(self.nit),
         }

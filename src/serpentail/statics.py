@@ -29,11 +29,10 @@ from .cables import check_cable_lengths
 from .design import TailDesign
 from .equilibrium import Residuals, StaticEquilibrium, Tolerances
 from .errors import CommandError, SolverError
-from .gravity import tail_com
 from .kinematic_model import solve_kinematic
-from .kkt import constraint_normals, multipliers, reduced_hessian_margin
-from .loads import axis_moments, body_loads, mount_wrench
+from .kkt import constraint_normals, multipliers
 from .potential import Evaluation, evaluate
+from .verification import verify
 
 __all__ = ["Tolerances", "Residuals", "StaticEquilibrium", "solve_statics", "require_success"]
 
@@ -202,62 +201,28 @@ def _local_solve(design, lcmd, q0, tol, warm: Candidate | None = None):
 
 
 def _build(design, lcmd, cand: Candidate, tol: Tolerances, nit: int, note: str):
-    q = cand.q
-    ev = evaluate(design, q)
+    ev = evaluate(design, cand.q)
     normals = constraint_normals(ev.jac, cand.active, cand.stop_sign)
     lam, rule = multipliers(ev.grad, normals)
     n_a = int(cand.active.sum())
     tensions = np.zeros(design.n_cables)
     tensions[cand.active] = lam[:n_a]
     reactions = np.zeros(design.n_joints)
-    stops = np.flatnonzero(cand.stop_sign)
-    reactions[stops] = lam[n_a:]
-    strong = lam > tol.strong_multiplier
-    margin, direction = reduced_hessian_margin(ev.lagrangian_hessian(tensions), normals[strong])
-    stable = margin > tol.stability
-
-    loads = body_loads(design, q, tensions)  # the force view, independent of ev
-    moments = axis_moments(loads)
-    signed_stop = -cand.stop_sign * reactions
-    lengths = ev.lengths_m
-    taut = cand.active
-    lim = design.joint_limit_rad
-    residuals = Residuals(
-        equilibrium_Nm=float(np.max(np.abs(moments + signed_stop))),
-        length_error_m=float(np.max(np.abs(lengths - lcmd)[taut], initial=0.0)),
-        slack_violation_m=float(np.max((lengths - lcmd)[~taut], initial=0.0)),
-        negative_tension_N=float(max(0.0, -tensions.min(initial=0.0))),
-        negative_stop_reaction_Nm=float(max(0.0, -reactions.min(initial=0.0))),
-        limit_violation_rad=float(max(0.0, np.max(np.abs(q)) - lim)),
-    )
-    pose = loads.pose
-    f_base, m_base, f_j1, m_j1 = mount_wrench(loads)
-    failures = residuals.failures(tol)
-    return StaticEquilibrium(
-        design=design,
-        q=q,
-        commanded_lengths_m=lcmd.copy(),
-        cable_lengths_m=lengths,
-        tensions_N=tensions,
-        taut=taut.copy(),
-        stop_sign=cand.stop_sign.copy(),
-        stop_reactions_Nm=reactions,
-        energy_J=ev.energy_J,
-        stability_margin=margin,
-        stable=bool(stable),
-        residuals=residuals,
-        base_force_N=f_base,
-        base_moment_Nm=m_base,
-        joint1_force_N=f_j1,
-        joint1_moment_Nm=m_j1,
-        com_m=tail_com(design, pose),
-        tip_position_m=pose.tip_position_m,
-        tip_rotation=pose.tip_rotation,
+    reactions[np.flatnonzero(cand.stop_sign)] = lam[n_a:]
+    return verify(
+        design,
+        lcmd,
+        cand.q,
+        ev,
+        tensions,
+        cand.active,
+        cand.stop_sign,
+        reactions,
+        tol,
         nit=nit,
-        success=not failures,
-        message="; ".join(failures) if failures else note,
+        note=note,
         tension_rule=rule,
-    ), direction
+    )
 
 
 def _initial_guess(design: TailDesign, lcmd: np.ndarray) -> np.ndarray:
