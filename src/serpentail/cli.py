@@ -43,6 +43,30 @@ class _Parser(argparse.ArgumentParser):
         raise _InputError(f"{self.prog}: {message}")
 
 
+def add_design_argument(parser: argparse.ArgumentParser) -> None:
+    """``--design FILE`` (default: the paper's tail); read it with :func:`design_from_args`."""
+    parser.add_argument("--design", metavar="FILE", help="design TOML (default: the paper's tail)")
+
+
+def add_command_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--bend-deg`` / ``--lengths-mm``; read them with :func:`lengths_from_args`."""
+    cmd = parser.add_mutually_exclusive_group()
+    cmd.add_argument(
+        "--bend-deg",
+        nargs="+",
+        type=float,
+        metavar="DEG",
+        help="uniform-bend command: beta_1..beta_n then gamma_1..gamma_n, per segment [deg]",
+    )
+    cmd.add_argument(
+        "--lengths-mm",
+        nargs="+",
+        type=float,
+        metavar="MM",
+        help="commanded cable lengths in cable order 1-1, 1-2, ..., [mm]",
+    )
+
+
 def _build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="serpentail",
@@ -58,22 +82,8 @@ def _build_parser() -> argparse.ArgumentParser:
             "Without a command the cables are commanded to their straight-tail lengths."
         ),
     )
-    solve.add_argument("--design", metavar="FILE", help="design TOML (default: the paper's tail)")
-    cmd = solve.add_mutually_exclusive_group()
-    cmd.add_argument(
-        "--bend-deg",
-        nargs="+",
-        type=float,
-        metavar="DEG",
-        help="uniform-bend command: beta_1..beta_n then gamma_1..gamma_n, per segment [deg]",
-    )
-    cmd.add_argument(
-        "--lengths-mm",
-        nargs="+",
-        type=float,
-        metavar="MM",
-        help="commanded cable lengths in cable order 1-1, 1-2, ..., [mm]",
-    )
+    add_design_argument(solve)
+    add_command_arguments(solve)
     solve.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     solve.add_argument("--debug", action="store_true", help="show tracebacks")
     show = sub.add_parser("design", help="print a design as TOML (default: the paper's tail)")
@@ -91,11 +101,14 @@ def _subcommands():
     return [importlib.import_module(f".{name}", __package__) for name in SUBCOMMAND_MODULES]
 
 
-def _load_design(path: str | None) -> TailDesign:
+def design_from_args(args) -> TailDesign:
+    """The design named by ``--design`` (the paper's tail when absent)."""
+    path = getattr(args, "design", None)
     return TailDesign.paper() if path is None else TailDesign.from_toml(path)
 
 
-def _commanded_lengths(design: TailDesign, args) -> np.ndarray:
+def lengths_from_args(design: TailDesign, args) -> np.ndarray:
+    """Commanded cable lengths [m] from ``--bend-deg`` / ``--lengths-mm`` (default: straight)."""
     if args.bend_deg is not None:
         n = design.n_segments
         if len(args.bend_deg) != 2 * n:
@@ -169,10 +182,10 @@ def _run(args) -> int:
         if args.command == mod.NAME:
             return mod.run(args)
     if args.command == "design":
-        print(_load_design(args.design).to_toml(), end="")
+        print(design_from_args(args).to_toml(), end="")
         return EXIT_OK
-    design = _load_design(args.design)
-    lengths = _commanded_lengths(design, args)
+    design = design_from_args(args)
+    lengths = lengths_from_args(design, args)
     eq = solve_statics(design, lengths)
     if args.json:
         print(json.dumps(eq.to_dict(), indent=2))
