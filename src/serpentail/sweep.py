@@ -1,0 +1,343 @@
+"""Sweeps: a sequence of statics solves by continuation, with CSV and JSON output.
+
+A sweep is a list of steps, each a design and a cable command.  Step ``k`` is
+warm-started from the result of step ``k - 1`` (its joint angles and active set); a step
+whose warm start fails is solved again from its own uniform-bend guess, so continuation
+only ever saves time, never changes which checks a result must pass.
+
+The paper's studies of its Section 5 are presets of this one mechanism
+(:mod:`serpentail.studies`).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .design import TailDesign
+from .equilibrium import StaticEquilibrium, Tolerances
+from .errors import CommandError
+from .kinematics import split_angles
+
+__all__ = ["SweepResult", "sweep", "METHODS", "PLANAR_TOL_DEG"]
+
+#: Solvers a sweep can use: the exact statics, and the paper's own procedure (Sec. 4.2).
+METHODS = ("exact", "paper")
+#: A solution is reported as planar when every |gamma| is below this [deg].
+PLANAR_TOL_DEG = 1e-6
+#: Sweeps with at least this many steps show a progress bar (on a terminal).
+PROGRESS_MIN_STEPS = 20
+
+
+def _solver(method: str) -> Callable[..., StaticEquilibrium]:
+    if method == "exact":
+        from .statics import solve_statics
+
+        return solve_statics
+    if method == "paper":
+        from .paper_method import solve_statics_paper
+
+        return solve_statics_paper
+    raise CommandError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Results of a sweep, one entry per step (SI units inside).
+
+    Attributes
+    ----------
+    parameter_name : str
+        What varies along the sweep, e.g. ``"beta_kinematic"``.
+    parameter_unit : str
+        Unit of ``values`` as a human reads it, e.g. ``"deg"``, ``"N/m"``, ``"g"``.
+    values : ndarray (S,)
+        The swept parameter at each step, in ``parameter_unit``.
+    results : tuple of StaticEquilibrium (S,)
+    method : str
+        ``"exact"`` or ``"paper"``.
+    kinematic_q : ndarray (S, 2N) or None
+        Joint angles of the kinematic (uniform-bend) model for each command [rad], when
+        the sweep was built from uniform-bend commands.
+    warm_started : ndarray (S,) of bool
+        Whether the step's returned result came from the warm start.
+    seconds : float
+        Wall time of the whole sweep [s].
+    """
+
+    parameter_name: str
+    parameter_unit: str
+    values: np.ndarray
+    results: tuple[StaticEquilibrium, ...] = field(repr=False)
+    method: str = "exact"
+    kinematic_q: np.ndarray | None = field(default=None, repr=False)
+    warm_started: np.ndarray | None = field(default=None, repr=False)
+    seconds: float = 0.0
+
+    def __len__(self) -> int:
+        return len(self.results)
+
+    # ------------------------------------------------------------------ arrays
+    @property
+    def q(self) -> np.ndarray:
+        """(S, 2N) joint angles [rad]."""
+        return np.stack([r.q for r in self.results])
+
+    @property
+    def beta_deg(self) -> np.ndarray:
+        """(S, N) beta angles [deg]."""
+        return np.degrees(split_angles(self.q)[0])
+
+    @property
+    def gamma_deg(self) -> np.ndarray:
+        """(S, N) gamma angles [deg]."""
+        return np.degrees(split_angles(self.q)[1])
+
+    @property
+    def tensions_N(self) -> np.ndarray:
+        """(S, C) cable tensions [N]."""
+        return np.stack([r.tensions_N for r in self.results])
+
+    @property
+    def success(self) -> np.ndarray:
+        """(S,) bool: the step passed every equilibrium and complementarity check."""
+        return np.array([r.success for r in self.results])
+
+    @property
+    def stable(self) -> np.ndarray:
+        """(S,) bool: positive reduced-Hessian margin."""
+        return np.array([r.stable for r in self.results])
+
+    @property
+    def planar(self) -> np.ndarray:
+        """(S,) bool: every |gamma| below :data:`PLANAR_TOL_DEG`."""
+        return np.max(np.abs(self.gamma_deg), axis=1) <= PLANAR_TOL_DEG
+
+    def tension(self, cable: str) -> np.ndarray:
+        """(S,) tension of the cable named e.g. ``"1-1"`` [N]."""
+        names = self.results[0].design.cable_names
+        if cable not in names:
+            raise CommandError(f"cable {cable!r}: not a cable of this tail ({', '.join(names)})")
+        return self.tensions_N[:, names.index(cable)]
+
+    # ------------------------------------------------------------------ output
+    def rows(self) -> list[dict]:
+        """One flat dict per step: degrees, N, mm, N m (what the CSV holds)."""
+        out = []
+        for k, r in enumerate(self.results):
+            d = r.design
+            row: dict = {f"{self.parameter_name}_{self.parameter_unit}": float(self.values[k])}
+            row["method"] = self.method
+            row["success"] = bool(r.success)
+            row["stable"] = bool(r.stable)
+            row["planar"] = bool(self.planar[k])
+            margin = r.stability_margin
+            row["stability_margin_Nm_per_rad"] = float(margin) if math.isfinite(margin) else ""
+            for i, (b, g) in enumerate(zip(r.beta_deg, r.gamma_deg, strict=True)):
+                row[f"beta_{i + 1}_deg"] = float(b)
+                row[f"gamma_{i + 1}_deg"] = float(g)
+            for name, t in zip(d.cable_names, r.tensions_N, strict=True):
+                row[f"T_{name}_N"] = float(t)
+            for name, s in zip(d.joint_names, r.stop_sign, strict=True):
+                if s:
+                    row.setdefault("at_limit", [])
+                    row["at_limit"].append(name)
+            row["at_limit"] = " ".join(row.get("at_limit", []))
+            if self.kinematic_q is not None:
+                bk, gk = split_angles(self.kinematic_q[k])
+                for i, (b, g) in enumerate(zip(np.degrees(bk), np.degrees(gk), strict=True)):
+                    row[f"kinematic_beta_{i + 1}_deg"] = float(b)
+                    row[f"kinematic_gamma_{i + 1}_deg"] = float(g)
+            for axis, v in zip("xyz", r.tip_position_m, strict=True):
+                row[f"tip_{axis}_mm"] = float(v * 1e3)
+            for axis, v in zip("xyz", r.base_moment_Nm, strict=True):
+                row[f"base_moment_{axis}_Nm"] = float(v)
+            row["energy_J"] = float(r.energy_J)
+            row["equilibrium_residual_Nm"] = float(r.residuals.equilibrium_Nm)
+            row["message"] = r.message
+            out.append(row)
+        return out
+
+    def to_csv(self, path: str | os.PathLike | None = None) -> str:
+        """CSV text of :meth:`rows`; written to ``path`` (atomically) when given."""
+        rows = self.rows()
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(rows)
+        text = buf.getvalue()
+        if path is not None:
+            write_text_atomic(path, text)
+        return text
+
+    def to_json(self, path: str | os.PathLike | None = None) -> str:
+        """JSON text: the sweep's description and each step's full ``to_dict()``."""
+        doc = {
+            "parameter": {"name": self.parameter_name, "unit": self.parameter_unit},
+            "method": self.method,
+            "values": [float(v) for v in self.values],
+            "seconds": self.seconds,
+            "steps": [r.to_dict() for r in self.results],
+        }
+        text = json.dumps(doc, indent=2) + "\n"
+        if path is not None:
+            write_text_atomic(path, text)
+        return text
+
+
+def write_text_atomic(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder."""
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = target.with_name(f".{target.name}.tmp{os.getpid()}")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, target)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+class _Progress:
+    """A one-line progress bar on stderr, shown only on a terminal."""
+
+    def __init__(self, total: int, label: str, enabled: bool | None):
+        if enabled is None:
+            enabled = total >= PROGRESS_MIN_STEPS and sys.stderr.isatty()
+        self.enabled, self.total, self.label = enabled, total, label
+        self.t0 = time.perf_counter()
+
+    def update(self, done: int) -> None:
+        if not self.enabled:
+            return
+        width = 30
+        fill = int(width * done / self.total)
+        rate = done / max(time.perf_counter() - self.t0, 1e-9)
+        sys.stderr.write(
+            f"\r{self.label} [{'#' * fill}{'.' * (width - fill)}] {done}/{self.total} "
+            f"({rate:.0f} solves/s)"
+        )
+        if done == self.total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def sweep(
+    designs: TailDesign | Sequence[TailDesign],
+    lengths_m,
+    *,
+    values=None,
+    parameter_name: str = "step",
+    parameter_unit: str = "",
+    kinematic_q=None,
+    method: str = "exact",
+    continuation: bool = True,
+    tolerances: Tolerances | None = None,
+    progress: bool | None = None,
+) -> SweepResult:
+    """Solve a sequence of statics problems, each warm-started from the previous one.
+
+    Parameters
+    ----------
+    designs : TailDesign or sequence of TailDesign (S,)
+        One design for every step, or one per step (a design sweep).  All designs of a
+        sweep must have the same number of joints and cables.
+    lengths_m : array_like (C,) or (S, C)
+        Commanded cable lengths [m]: one command for every step, or one per step.
+    values : array_like (S,), optional
+        The swept parameter for reports and CSV columns (default: 0, 1, 2, ...).
+    parameter_name, parameter_unit : str
+        Its name and unit, e.g. ``"beta_kinematic"``, ``"deg"``.
+    kinematic_q : array_like (S, 2N), optional
+        Kinematic-model joint angles of each command, kept for plots and CSVs [rad].
+    method : {"exact", "paper"}
+        The exact statics (:func:`serpentail.solve_statics`) or the paper's procedure
+        (:func:`serpentail.paper_method.solve_statics_paper`).
+    continuation : bool
+        Warm-start each step from the previous result (default).  A failed warm start
+        is retried from the step's own initial guess.
+    tolerances : Tolerances, optional
+    progress : bool, optional
+        Show a progress bar on stderr; by default only for long sweeps on a terminal.
+
+    Returns
+    -------
+    SweepResult
+
+    Examples
+    --------
+    >>> import numpy as np, serpentail as st
+    >>> d = st.TailDesign.paper()
+    >>> betas = np.arange(0.0, 31.0, 10.0)
+    >>> cmds = [st.cable_lengths(d, st.uniform_bend(d, [b, b], [0, 0])) for b in betas]
+    >>> res = st.sweep(d, cmds, values=betas, parameter_name="beta", parameter_unit="deg")
+    >>> bool(res.success.all()), res.tension("1-1").round(1).tolist()
+    (True, [14.4, 16.7, 15.1, 12.0])
+    """
+    solve = _solver(method)
+    lengths = np.asarray(lengths_m, dtype=float)
+    if isinstance(designs, TailDesign):
+        n_steps = 1 if lengths.ndim == 1 else lengths.shape[0]
+        design_list = [designs] * n_steps
+    else:
+        design_list = list(designs)
+        n_steps = len(design_list)
+    if n_steps == 0:
+        raise CommandError("sweep: no steps (empty list of designs or commands)")
+    if lengths.ndim == 1:
+        lengths = np.broadcast_to(lengths, (n_steps, lengths.shape[0]))
+    if lengths.ndim != 2 or lengths.shape[0] != n_steps:
+        raise CommandError(
+            f"lengths_m: need shape (C,) or ({n_steps}, C) for {n_steps} steps, "
+            f"got {np.shape(lengths_m)}"
+        )
+    shape0 = (design_list[0].n_joints, design_list[0].n_cables)
+    for k, d in enumerate(design_list):
+        if (d.n_joints, d.n_cables) != shape0:
+            raise CommandError(
+                f"designs[{k}]: every design of a sweep needs {shape0[0]} joints and "
+                f"{shape0[1]} cables, got {d.n_joints} and {d.n_cables}"
+            )
+    vals = np.arange(n_steps, dtype=float) if values is None else np.asarray(values, float)
+    if vals.shape != (n_steps,):
+        raise CommandError(f"values: need {n_steps} values, got shape {vals.shape}")
+    kin = None if kinematic_q is None else np.asarray(kinematic_q, dtype=float)
+
+    bar = _Progress(n_steps, f"sweep {parameter_name}", progress)
+    t0 = time.perf_counter()
+    results: list[StaticEquilibrium] = []
+    warm_used = np.zeros(n_steps, dtype=bool)
+    previous = None
+    for k in range(n_steps):
+        d, lc = design_list[k], lengths[k]
+        res = None
+        if continuation and previous is not None and previous.success:
+            res = solve(d, lc, initial=previous, tolerances=tolerances)
+            warm_used[k] = res.success
+            if not res.success:
+                res = None
+        if res is None:
+            res = solve(d, lc, tolerances=tolerances)
+        results.append(res)
+        previous = res
+        bar.update(k + 1)
+    return SweepResult(
+        parameter_name=parameter_name,
+        parameter_unit=parameter_unit,
+        values=vals,
+        results=tuple(results),
+        method=method,
+        kinematic_q=kin,
+        warm_started=warm_used,
+        seconds=time.perf_counter() - t0,
+    )
