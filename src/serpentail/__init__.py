@@ -24,8 +24,11 @@ from .errors import CommandError, DesignError, SerpentailError, SolverError
 from .kinematic_model import KinematicSolution, solve_kinematic, uniform_bend, uniform_bend_rad
 from .kinematics import TailPose, forward_kinematics, join_angles, split_angles
 from .loads import base_wrench, joint_moments
+from .paper_method import solve_statics_paper
 from .potential import potential_energy
 from .statics import require_success, solve_statics
+from .studies import STUDY_NAMES, Study, paper_study, run_study
+from .sweep import SweepResult, sweep
 
 __version__ = "0.1.0"
 
@@ -37,7 +40,10 @@ __all__ = [
     "Segment",
     "SerpentailError",
     "SolverError",
+    "STUDY_NAMES",
     "StaticEquilibrium",
+    "Study",
+    "SweepResult",
     "TailDesign",
     "TailPose",
     "Tolerances",
@@ -49,11 +55,15 @@ __all__ = [
     "join_angles",
     "joint_moments",
     "potential_energy",
+    "paper_study",
     "require_success",
+    "run_study",
     "solve_kinematic",
     "solve_statics",
+    "solve_statics_paper",
     "split_angles",
     "straight_cable_lengths",
+    "sweep",
     "uniform_bend",
     "uniform_bend_rad",
 ]
