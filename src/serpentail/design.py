@@ -12,24 +12,130 @@ Inside the package everything is SI (m, kg, N, rad).  The TOML file (see
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .errors import DesignError
 
-__all__ = ["Segment", "TailDesign", "TailArrays", "check_number"]
+__all__ = [
+    "Segment",
+    "TailDesign",
+    "TailArrays",
+    "FieldLabels",
+    "check_number",
+    "check_geometry",
+    "allowed_text",
+    "REALISTIC_RANGES",
+]
 
 #: Two cable angles closer than this (rad) are treated as the same hole.
 DUPLICATE_ANGLE_TOL_RAD = 1e-9
 #: Spring anchors whose straight-tail distance is below this (m) coincide: the spring
 #: direction would be undefined.
 ANCHOR_GAP_TOL_M = 1e-6
+#: Smallest spring length, and smallest gap between neighbouring disks at the cable holes,
+#: anywhere in the joint range [m].  Below it the tail cannot be built, and the derivatives
+#: of spring and cable lengths (which divide by those lengths) blow up.
+MIN_CLEARANCE_M = 1e-4
+#: Most subsegments in one tail: the solver's dense linear algebra grows with the cube of
+#: the number of joints (200 subsegments are 400 joints).
+MAX_SUBSEGMENTS = 200
+#: Most cables in one segment (one hole every 10 degrees).
+MAX_CABLES_PER_SEGMENT = 36
+
+#: Realistic range of each numeric field, in SI, as ``(low, high)`` (``None``: unbounded).
+#: The hard rule (``> 0``, ``>= 0``, ...) is checked first; a value that passes it but lies
+#: outside this range is almost always a unit slip (mm typed into a metre field, g into
+#: kg, degrees into radians), so it is rejected with a hint instead of being solved.
+#: Lengths: 0.1 mm to 1 m; offsets: up to 1 m either way; masses: up to 10 kg per body;
+#: stiffness: up to 1e9 N/m; gravity: up to 100 m/s^2 (about 10 g); hole angles: within
+#: two turns either way.
+REALISTIC_RANGES: dict[str, tuple[float | None, float | None]] = {
+    "disk_to_joint_m": (1e-4, 1.0),
+    "joint_to_disk_m": (1e-4, 1.0),
+    "hole_radius_m": (1e-4, 1.0),
+    "spring_radius_m": (1e-4, 1.0),
+    "spring_joint_offset_m": (None, 1.0),
+    "spring_disk_offset_m": (None, 1.0),
+    "spring_rest_length_m": (1e-4, 1.0),
+    "disk_mass_kg": (None, 10.0),
+    "tip_disk_mass_kg": (None, 10.0),
+    "joint_center_mass_kg": (None, 10.0),
+    "disk_com_offset_m": (-1.0, 1.0),
+    "tip_com_offset_m": (-1.0, 1.0),
+    "gravity_m_s2": (None, 100.0),
+    "subsegments": (None, float(MAX_SUBSEGMENTS)),
+    "spring_stiffness_N_per_m": (None, 1e9),
+    "spring_preload_N": (None, None),
+    "cable_angles_rad": (-4 * math.pi, 4 * math.pi),
+}
+
+#: Unit slips worth a hint, per SI unit: ``(unit the user may have meant, factor)`` such
+#: that a value ``x`` in that unit is ``x * factor`` in the field's unit.
+_SI_SLIPS: dict[str, tuple[tuple[str, float], ...]] = {
+    "m": (("mm", 1e-3),),
+    "kg": (("g", 1e-3),),
+    "rad": (("deg", math.pi / 180.0),),
+}
+
+_RULE_TEXT = {
+    "finite": "any finite value",
+    ">0": "> 0",
+    ">=0": ">= 0",
+    ">=1": ">= 1",
+    "(0,90)": "strictly between 0 and 90",
+}
 
 
-def check_number(key: str, value: object, unit: str, rule: str, *, integer: bool = False) -> float:
+def _shown(value: object) -> str:
+    """A value as the user wrote it (numpy scalars without their type name)."""
+    if isinstance(value, np.integer):
+        return repr(int(value))
+    if isinstance(value, np.floating):
+        return repr(float(value))
+    return repr(value)
+
+
+def allowed_text(rule: str, realistic: tuple[float | None, float | None] | None, unit: str):
+    """Everything a field allows, in words: its rule and its realistic range.
+
+    Examples
+    --------
+    >>> allowed_text(">0", (0.1, 1000.0), "mm")
+    '0.1 to 1000 mm'
+    >>> allowed_text(">0", (None, 1e9), "N/m")
+    '> 0 and <= 1e+09 N/m'
+    """
+    unit_txt = f" {unit}" if unit else ""
+    low, high = realistic if realistic is not None else (None, None)
+    if rule == ">=0" and low is None:
+        low = 0.0
+    if rule == ">=1" and low is None:
+        low = 1.0
+    if low is not None and high is not None:
+        return f"{low:g} to {high:g}{unit_txt}"
+    if high is not None:
+        lead = "" if rule == "finite" else f"{_RULE_TEXT[rule]} and "
+        return f"{lead}<= {high:g}{unit_txt}"
+    if low is not None:
+        return f">= {low:g}{unit_txt}"
+    return f"{_RULE_TEXT[rule]}{unit_txt if rule != 'finite' else ''}"
+
+
+def check_number(
+    key: str,
+    value: object,
+    unit: str,
+    rule: str,
+    *,
+    integer: bool = False,
+    realistic: tuple[float | None, float | None] | None = None,
+    slips: tuple[tuple[str, float], ...] = (),
+) -> float:
     """Validate one scalar and return it as float (or int).
 
     Parameters
@@ -44,6 +150,12 @@ def check_number(key: str, value: object, unit: str, rule: str, *, integer: bool
         One of ``"finite"``, ``">0"``, ``">=0"``, ``"(0,90)"``, ``">=1"``.
     integer : bool
         Require an integer.
+    realistic : (low, high), optional
+        Closed realistic range in ``unit`` (``None``: unbounded on that side), checked
+        after ``rule``.
+    slips : sequence of (str, float)
+        Units the user may have typed by mistake, with the factor that converts a value in
+        that unit to ``unit``; the message suggests the first that lands in range.
 
     Raises
     ------
@@ -51,20 +163,21 @@ def check_number(key: str, value: object, unit: str, rule: str, *, integer: bool
         With one line naming key, value, unit and what is allowed.
     """
     unit_txt = f" {unit}" if unit else ""
+    shown = _shown(value)
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         kind = "an integer" if integer else "a number"
         raise DesignError(
-            f"{key} = {value!r}: must be {kind}{' in ' + unit if unit else ''}, "
+            f"{key} = {shown}: must be {kind}{' in ' + unit if unit else ''}, "
             f"got {type(value).__name__}"
         )
     if integer and not float(value).is_integer():
-        raise DesignError(f"{key} = {value!r}: must be a whole number")
+        raise DesignError(f"{key} = {shown}: must be a whole number")
     try:
         x = float(value)
     except OverflowError:
-        raise DesignError(f"{key} = {value!r}{unit_txt}: too large") from None
+        raise DesignError(f"{key} = {shown}{unit_txt}: too large") from None
     if not math.isfinite(x):
-        raise DesignError(f"{key} = {value!r}{unit_txt}: must be a finite number")
+        raise DesignError(f"{key} = {shown}{unit_txt}: must be a finite number")
     allowed = {
         "finite": (True, "any finite value"),
         ">0": (x > 0, "must be > 0"),
@@ -73,9 +186,182 @@ def check_number(key: str, value: object, unit: str, rule: str, *, integer: bool
         "(0,90)": (0 < x < 90, "must lie strictly between 0 and 90"),
     }
     ok, text = allowed[rule]
+    whole = f" (allowed: {allowed_text(rule, realistic, unit)})" if realistic else ""
     if not ok:
-        raise DesignError(f"{key} = {value!r}{unit_txt}: {text}{unit_txt if rule != '>=1' else ''}")
+        raise DesignError(
+            f"{key} = {shown}{unit_txt}: {text}{unit_txt if rule != '>=1' else ''}{whole}"
+        )
+    if realistic is not None:
+        low, high = realistic
+        if (low is not None and x < low) or (high is not None and x > high):
+            hint = ""
+            for other, factor in slips:
+                y = x * factor
+                if (low is None or y >= low) and (high is None or y <= high):
+                    hint = (
+                        f"; did you give {other}? {key} is in {unit}: "
+                        f"{shown} {other} = {y:.6g}{unit_txt}"
+                    )
+                    break
+            raise DesignError(
+                f"{key} = {shown}{unit_txt}: outside the realistic range "
+                f"{allowed_text(rule, realistic, unit)}{hint}"
+            )
     return int(x) if integer else x
+
+
+def _check_field(key: str, value: object, unit: str, rule: str, field_name: str, **kw) -> float:
+    """:func:`check_number` for an SI field, with its realistic range and unit slips."""
+    return check_number(
+        key,
+        value,
+        unit,
+        rule,
+        realistic=REALISTIC_RANGES[field_name],
+        slips=_SI_SLIPS.get(unit, ()),
+        **kw,
+    )
+
+
+def _close_name(name: str, allowed) -> str:
+    """A " (did you mean x?)" suggestion for a misspelt name, or ""."""
+    lowered = {a.lower(): a for a in allowed}
+    close = difflib.get_close_matches(str(name).lower(), list(lowered), n=1)
+    return f" (did you mean {lowered[close[0]]}?)" if close else ""
+
+
+@dataclass(frozen=True)
+class FieldLabels:
+    """How :func:`check_geometry` names fields in messages.
+
+    Attributes
+    ----------
+    key : callable
+        SI field name (``"hole_radius_m"``) -> the name the user knows
+        (``"geometry.hole_radius_mm"`` in a file).
+    shown : callable
+        SI field name -> its value as the user wrote it, in ``length_unit``.
+    length_unit : str
+        ``"m"`` (the API) or ``"mm"`` (a design file).
+    length_scale : float
+        Factor from m to ``length_unit``.
+    """
+
+    key: Callable[[str], str]
+    shown: Callable[[str], str]
+    length_unit: str = "m"
+    length_scale: float = 1.0
+
+
+def _max_tilt_rad(limit_rad: float) -> float:
+    """Largest tilt of a disk relative to its neighbour within the joint range [rad].
+
+    The disk normal after ``R_y(beta) R_x(gamma)`` has ``z`` component ``cos(beta)
+    cos(gamma)``, smallest with both joints at the limit.
+    """
+    return math.acos(math.cos(limit_rad) ** 2)
+
+
+def _spring_min_length(u: np.ndarray, v: np.ndarray, axis: np.ndarray, limit: float):
+    """Shortest distance between anchor ``u`` and anchor ``v`` rotated about ``axis`` by an
+    angle in ``[-limit, limit]`` (both relative to the joint center) [m], and that angle.
+
+    ``|u - R v|^2 = |u|^2 + |v|^2 - 2 (c + p cos t + q sin t)`` with ``c = (u.e)(v.e)``,
+    ``p = u.v - c`` and ``q = u.(e x v)``: shortest where ``p cos t + q sin t`` is largest.
+    """
+    c = float(u @ axis) * float(v @ axis)
+    p = float(u @ v) - c
+    q = float(u @ np.cross(axis, v))
+    t_best = math.atan2(q, p)
+    candidates = [-limit, limit] + ([t_best] if abs(t_best) <= limit else [])
+    best = max(candidates, key=lambda t: p * math.cos(t) + q * math.sin(t))
+    l2 = float(u @ u + v @ v) - 2 * (c + p * math.cos(best) + q * math.sin(best))
+    return math.sqrt(max(l2, 0.0)), best
+
+
+def check_geometry(values: Mapping[str, float], labels: FieldLabels) -> None:
+    """Cross-field rules of a design's geometry (SI values, keyed by TailDesign field).
+
+    * ``spring_radius_m < hole_radius_m``;
+    * the spring anchors neither coincide nor cross: ``spring_disk_offset_m +
+      spring_joint_offset_m`` is less than both link lengths;
+    * no spring gets shorter than :data:`MIN_CLEARANCE_M` anywhere in the joint range;
+    * neighbouring disks keep :data:`MIN_CLEARANCE_M` between them at the cable holes
+      with both joints at their limit (the tilt ``phi`` with ``cos phi = cos^2 limit``):
+      ``min(a + b cos phi, b + a cos phi) - r_h sin phi``.
+
+    A spring rest length longer than its anchor distance somewhere in the range is *not*
+    an error: the model's springs are linear for all lengths and push below their rest
+    length (docs/model.md).
+
+    Raises
+    ------
+    DesignError
+        Naming the keys involved (through ``labels``), their values and what is allowed.
+    """
+    key, shown = labels.key, labels.shown
+    unit, scale = labels.length_unit, labels.length_scale
+
+    def length(x: float) -> str:
+        return f"{x * scale:.4g} {unit}"
+
+    r_h, r_sp = values["hole_radius_m"], values["spring_radius_m"]
+    a, b = values["disk_to_joint_m"], values["joint_to_disk_m"]
+    dj, dd = values["spring_joint_offset_m"], values["spring_disk_offset_m"]
+    lim = values["joint_limit_rad"]
+    lim_text = f"{key('joint_limit_rad')} = {math.degrees(lim):.4g} deg"
+    if r_sp >= r_h:
+        raise DesignError(
+            f"{key('spring_radius_m')} = {shown('spring_radius_m')} {unit}: must be smaller "
+            f"than {key('hole_radius_m')} = {shown('hole_radius_m')} {unit}"
+        )
+    offsets = dd + dj
+    offsets_key = f"{key('spring_disk_offset_m')} + {key('spring_joint_offset_m')}"
+    for field_name, label in (("disk_to_joint_m", "beta"), ("joint_to_disk_m", "gamma")):
+        link = values[field_name]
+        gap = link - offsets
+        if abs(gap) < ANCHOR_GAP_TOL_M:
+            raise DesignError(
+                f"{offsets_key} = {length(offsets)} equals {key(field_name)} = "
+                f"{shown(field_name)} {unit}: the {label} spring anchors coincide (zero spring "
+                f"length); the sum must be less than the link length"
+            )
+        if gap < 0:
+            raise DesignError(
+                f"{offsets_key} = {length(offsets)} exceeds {key(field_name)} = "
+                f"{shown(field_name)} {unit}: the {label} spring anchors cross (the disk anchor "
+                f"would sit beyond the joint-center anchor); the sum must be less than the "
+                f"link length"
+            )
+    # the anchors of build_arrays: beta springs about y, gamma springs about x
+    for label, axis, u, v in (
+        ("beta", np.array([0.0, 1.0, 0.0]), [r_sp, 0.0, dd - a], [r_sp, 0.0, -dj]),
+        ("gamma", np.array([1.0, 0.0, 0.0]), [0.0, r_sp, dj], [0.0, r_sp, b - dd]),
+    ):
+        for sign in (1.0, -1.0):
+            uu, vv = np.array(u), np.array(v)
+            uu[:2] *= sign
+            vv[:2] *= sign
+            shortest, at = _spring_min_length(uu, vv, axis, lim)
+            if shortest < MIN_CLEARANCE_M:
+                raise DesignError(
+                    f"{key('spring_radius_m')} = {shown('spring_radius_m')} {unit} with "
+                    f"{offsets_key} = {length(offsets)}: a {label} spring would shrink to "
+                    f"{length(shortest)} at {label} = {math.degrees(at):.3g} deg, within "
+                    f"{lim_text}; the springs must stay longer than {length(MIN_CLEARANCE_M)} "
+                    f"(move the anchors apart along the axis)"
+                )
+    phi = _max_tilt_rad(lim)
+    room = min(a + b * math.cos(phi), b + a * math.cos(phi))
+    clearance = room - r_h * math.sin(phi)
+    if clearance < MIN_CLEARANCE_M:
+        r_max = (room - MIN_CLEARANCE_M) / math.sin(phi)
+        raise DesignError(
+            f"{key('hole_radius_m')} = {shown('hole_radius_m')} {unit}: with both joints at "
+            f"{lim_text}, neighbouring disks would meet at the cable holes; with these link "
+            f"lengths the hole radius must be below {length(r_max)}, or the joint limit "
+            f"smaller"
+        )
 
 
 @dataclass(frozen=True)
@@ -112,6 +398,11 @@ class Segment:
                 f"Segment.cable_angles_rad = {self.cable_angles_rad!r}: must be a sequence of "
                 f"angles in rad"
             ) from None
+        if len(angles) > MAX_CABLES_PER_SEGMENT:
+            raise DesignError(
+                f"Segment.cable_angles_rad: {len(angles)} cables, at most "
+                f"{MAX_CABLES_PER_SEGMENT} per segment are allowed"
+            )
         for k, a in enumerate(angles):
             check_number(f"Segment.cable_angles_rad[{k + 1}]", a, "rad", "finite")
         object.__setattr__(self, "cable_angles_rad", tuple(float(a) for a in angles))
@@ -119,27 +410,59 @@ class Segment:
 
     def validate(self, where: str) -> None:
         """Check the values; ``where`` prefixes the field names in messages."""
-        check_number(f"{where}.subsegments", self.subsegments, "", ">=1", integer=True)
-        check_number(
-            f"{where}.spring_stiffness_N_per_m", self.spring_stiffness_N_per_m, "N/m", ">0"
+        _check_field(
+            f"{where}.subsegments", self.subsegments, "", ">=1", "subsegments", integer=True
         )
-        check_number(f"{where}.spring_preload_N", self.spring_preload_N, "N", "finite")
+        _check_field(
+            f"{where}.spring_stiffness_N_per_m",
+            self.spring_stiffness_N_per_m,
+            "N/m",
+            ">0",
+            "spring_stiffness_N_per_m",
+        )
+        _check_field(
+            f"{where}.spring_preload_N", self.spring_preload_N, "N", "finite", "spring_preload_N"
+        )
         if self.disk_mass_kg is not None:
-            check_number(f"{where}.disk_mass_kg", self.disk_mass_kg, "kg", ">=0")
+            _check_field(f"{where}.disk_mass_kg", self.disk_mass_kg, "kg", ">=0", "disk_mass_kg")
         angles = self.cable_angles_rad
         if len(angles) == 0:
             raise DesignError(f"{where}.cable_angles_rad = []: a segment needs at least one cable")
+        if len(angles) > MAX_CABLES_PER_SEGMENT:
+            raise DesignError(
+                f"{where}.cable_angles_rad: {len(angles)} cables, at most "
+                f"{MAX_CABLES_PER_SEGMENT} per segment are allowed"
+            )
         for k, a in enumerate(angles):
-            check_number(f"{where}.cable_angles_rad[{k + 1}]", a, "rad", "finite")
-        wrapped = np.mod(np.asarray(angles), 2 * np.pi)
-        for k in range(len(angles)):
-            for m in range(k):
-                d = abs(wrapped[k] - wrapped[m])
-                if min(d, 2 * np.pi - d) < DUPLICATE_ANGLE_TOL_RAD:
-                    raise DesignError(
-                        f"{where}.cable_angles_rad: cables {m + 1} and {k + 1} share the angle "
-                        f"{math.degrees(angles[k]):g} deg; each cable needs its own hole"
-                    )
+            _check_field(
+                f"{where}.cable_angles_rad[{k + 1}]", a, "rad", "finite", "cable_angles_rad"
+            )
+        m, k = duplicate_angle(angles, 2 * math.pi, DUPLICATE_ANGLE_TOL_RAD)
+        if k >= 0:
+            raise DesignError(
+                f"{where}.cable_angles_rad: cables {m + 1} and {k + 1} share the angle "
+                f"{math.degrees(angles[k]):g} deg; each cable needs its own hole"
+            )
+
+
+def duplicate_angle(angles: Sequence[float], turn: float, tol: float) -> tuple[int, int]:
+    """The first pair ``(m, k)``, ``m < k``, of angles equal modulo ``turn`` within ``tol``.
+
+    ``(-1, -1)`` when every angle is distinct.  Sorting makes it ``O(n log n)``.
+    """
+    wrapped = np.mod(np.asarray(angles, dtype=float), turn)
+    order = np.argsort(wrapped, kind="stable")
+    pairs = []
+    for i in range(len(order)):
+        nxt = order[(i + 1) % len(order)]
+        if nxt == order[i]:
+            continue
+        d = abs(wrapped[nxt] - wrapped[order[i]])
+        if min(d, turn - d) < tol:
+            pairs.append(tuple(sorted((int(order[i]), int(nxt)))))
+    if not pairs:
+        return -1, -1
+    return min(pairs, key=lambda mk: (mk[1], mk[0]))
 
 
 @dataclass(frozen=True)
@@ -228,28 +551,18 @@ class TailDesign:
                 raise DesignError(f"segments[{j + 1}] = {s!r}: must be a serpentail.Segment")
         if not isinstance(self.name, str):
             raise DesignError(f"name = {self.name!r}: must be a string")
-        for key, unit, rule in _SCALAR_RULES:
-            check_number(key, getattr(self, key), unit, rule)
-        check_number("joint_limit_rad", self.joint_limit_rad, "rad", "finite")
-        check_number(
-            "joint_limit_rad (in deg)", math.degrees(self.joint_limit_rad), "deg", "(0,90)"
-        )
-        if self.spring_radius_m >= self.hole_radius_m:
+        if self.n_subsegments > MAX_SUBSEGMENTS:
             raise DesignError(
-                f"spring_radius_m = {self.spring_radius_m:g} m: must be smaller than "
-                f"hole_radius_m = {self.hole_radius_m:g} m"
+                f"segments: {self.n_subsegments} subsegments in all, at most "
+                f"{MAX_SUBSEGMENTS} are allowed"
             )
-        offsets = self.spring_disk_offset_m + self.spring_joint_offset_m
-        for label, gap in (
-            ("beta", self.disk_to_joint_m - offsets),
-            ("gamma", self.joint_to_disk_m - offsets),
-        ):
-            if abs(gap) < ANCHOR_GAP_TOL_M:
-                raise DesignError(
-                    f"spring anchors coincide: the straight {label} springs would have zero "
-                    f"length (spring_disk_offset_m + spring_joint_offset_m equals the link "
-                    f"length); move the anchors apart"
-                )
+        for key, unit, rule in _SCALAR_RULES:
+            _check_field(key, getattr(self, key), unit, rule, key)
+        _check_joint_limit_rad(self.joint_limit_rad)
+        values = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        check_geometry(
+            values, FieldLabels(key=lambda name: name, shown=lambda name: _shown(values[name]))
+        )
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -292,11 +605,27 @@ class TailDesign:
         return dump_design(self, path)
 
     def replace(self, **changes) -> TailDesign:
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again).
+
+        Raises
+        ------
+        DesignError
+            For a field that does not exist (with a "did you mean" suggestion) or an
+            invalid value.
+        """
+        _check_field_names("TailDesign", TailDesign, changes)
         return dataclasses.replace(self, **changes)
 
     def replace_segment(self, index: int, **changes) -> TailDesign:
         """A copy with fields of segment ``index`` (0-based) changed."""
+        if not isinstance(index, (int, np.integer)) or not -self.n_segments <= index < (
+            self.n_segments
+        ):
+            raise DesignError(
+                f"replace_segment: index = {index!r} must be a segment index 0..."
+                f"{self.n_segments - 1} (0-based)"
+            )
+        _check_field_names("Segment", Segment, changes)
         segs = list(self.segments)
         segs[index] = dataclasses.replace(segs[index], **changes)
         return self.replace(segments=tuple(segs))
@@ -415,6 +744,33 @@ class TailDesign:
     def total_mass_kg(self) -> float:
         arr = self.arrays
         return float(arr.joint_center_mass_kg.sum() + arr.disk_mass_kg.sum())
+
+
+def _check_field_names(owner: str, cls: type, changes: Mapping[str, object]) -> None:
+    """Reject unknown field names, suggesting the closest field (and its SI unit)."""
+    names = [f.name for f in dataclasses.fields(cls) if f.init]
+    for name in changes:
+        if name not in names:
+            raise DesignError(
+                f"{owner} has no field {name!r}{_close_name(name, names)}; fields are in SI "
+                f"units (m, kg, N, rad): " + ", ".join(names)
+            )
+
+
+def _check_joint_limit_rad(value: object) -> None:
+    """``joint_limit_rad`` in (0, pi/2), with a hint when it looks like degrees."""
+    x = check_number("joint_limit_rad", value, "rad", "finite")
+    if not 0.0 < x < math.pi / 2:
+        hint = ""
+        if 0.0 < x < 90.0:
+            hint = (
+                f"; did you give deg? joint_limit_rad is in rad: {_shown(value)} deg = "
+                f"{math.radians(x):.6g} rad"
+            )
+        raise DesignError(
+            f"joint_limit_rad = {_shown(value)} rad ({math.degrees(x):.4g} deg): must lie "
+            f"strictly between 0 and {math.pi / 2:.6g} rad (0 and 90 deg){hint}"
+        )
 
 
 _SCALAR_RULES: Sequence[tuple[str, str, str]] = (

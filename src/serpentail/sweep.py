@@ -148,11 +148,9 @@ class SweepResult:
                 row[f"gamma_{i + 1}_deg"] = float(g)
             for name, t in zip(d.cable_names, r.tensions_N, strict=True):
                 row[f"T_{name}_N"] = float(t)
-            for name, s in zip(d.joint_names, r.stop_sign, strict=True):
-                if s:
-                    row.setdefault("at_limit", [])
-                    row["at_limit"].append(name)
-            row["at_limit"] = " ".join(row.get("at_limit", []))
+            row["at_limit"] = " ".join(
+                name for name, s in zip(d.joint_names, r.stop_sign, strict=True) if s
+            )
             if self.kinematic_q is not None:
                 bk, gk = split_angles(self.kinematic_q[k])
                 for i, (b, g) in enumerate(zip(np.degrees(bk), np.degrees(gk), strict=True)):
