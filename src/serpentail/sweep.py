@@ -136,7 +136,8 @@ class SweepResult:
         out = []
         for k, r in enumerate(self.results):
             d = r.design
-            row: dict = {f"{self.parameter_name}_{self.parameter_unit}": float(self.values[k])}
+            unit = f"_{self.parameter_unit}" if self.parameter_unit else ""  # no "step_"
+            row: dict = {f"{self.parameter_name}{unit}": float(self.values[k])}
             row["method"] = self.method
             row["success"] = bool(r.success)
             row["stable"] = bool(r.stable)

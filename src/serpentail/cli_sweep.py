@@ -1,0 +1,174 @@
+"""``serpentail sweep``: a sequence of solves by continuation, as a table, CSV or JSON.
+
+Either a preset study of the paper (``serpentail sweep parallel``) or a uniform-bend
+command sweep, linear from one per-segment command to another::
+
+    serpentail sweep --bend-from-deg 0 0 0 0 --bend-to-deg 30 30 0 0 --steps 7
+
+Each command is beta_1..beta_n then gamma_1..gamma_n of the segments [deg], as in
+``serpentail solve --bend-deg``.  ``--csv FILE`` / ``--json FILE`` write the results
+(``-`` for stdout, which replaces the table).  Exit codes: 0 when every step has a
+verified, stable equilibrium; 4 when the failed steps are balanced but unstable; 3
+otherwise (the results are still printed and written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+from .cli import add_design_argument, design_from_args
+from .equilibrium import Tolerances
+from .errors import CommandError
+from .studies import STUDY_NAMES, Study, bend_study, paper_study
+from .sweep import METHODS, SweepResult
+
+NAME = "sweep"
+HELP = "a sweep of solves by continuation: a paper study or a uniform-bend command sweep"
+EXIT_OK, EXIT_NO_EQUILIBRIUM, EXIT_UNSTABLE = 0, 3, 4
+STDOUT = "-"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The study or the bend sweep, ``--design``, ``--method``, ``--csv``, ``--json``."""
+    parser.add_argument(
+        "study",
+        nargs="?",
+        metavar="STUDY",
+        help=f"a paper study: {', '.join(STUDY_NAMES)} (or use --bend-from-deg ...)",
+    )
+    add_design_argument(parser)
+    parser.add_argument(
+        "--bend-from-deg",
+        nargs="+",
+        type=float,
+        metavar="DEG",
+        help="first uniform-bend command: beta_1..beta_n gamma_1..gamma_n per segment [deg]",
+    )
+    parser.add_argument(
+        "--bend-to-deg",
+        nargs="+",
+        type=float,
+        metavar="DEG",
+        help="last uniform-bend command, same layout [deg]",
+    )
+    parser.add_argument(
+        "--steps", type=int, metavar="N", help="number of commands, both ends included (>= 2)"
+    )
+    parser.add_argument(
+        "--method", choices=METHODS, default="exact", help="solver (default: exact)"
+    )
+    parser.add_argument("--csv", metavar="FILE", help="write the steps as CSV ('-': stdout)")
+    parser.add_argument("--json", metavar="FILE", help="write the steps as JSON ('-': stdout)")
+
+
+def _bend_command(values, name: str, n_segments: int) -> tuple[np.ndarray, np.ndarray]:
+    if values is None:
+        raise CommandError(f"{name}: required for a bend sweep")
+    if len(values) != 2 * n_segments:
+        raise CommandError(
+            f"{name}: need {2 * n_segments} values for {n_segments} segments (beta_1.."
+            f"beta_{n_segments} then gamma_1..gamma_{n_segments}, deg), got {len(values)}"
+        )
+    arr = np.asarray(values, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise CommandError(f"{name} = {values}: every angle must be finite (deg)")
+    return arr[:n_segments], arr[n_segments:]
+
+
+def study_from_args(args) -> Study:
+    """The study named by ``STUDY``, or the bend sweep of ``--bend-from/to-deg``."""
+    design = design_from_args(args)
+    bend = args.bend_from_deg is not None or args.bend_to_deg is not None
+    if args.study is not None:
+        if bend or args.steps is not None:
+            raise CommandError(
+                "sweep: give either a STUDY or --bend-from-deg/--bend-to-deg/--steps, not both"
+            )
+        return paper_study(args.study, design)
+    if not bend:
+        raise CommandError(
+            f"sweep: need a STUDY ({', '.join(STUDY_NAMES)}) or --bend-from-deg ... "
+            f"--bend-to-deg ... --steps N"
+        )
+    n = design.n_segments
+    b0, g0 = _bend_command(args.bend_from_deg, "--bend-from-deg", n)
+    b1, g1 = _bend_command(args.bend_to_deg, "--bend-to-deg", n)
+    if args.steps is None or args.steps < 2:
+        raise CommandError(f"--steps = {args.steps}: need an integer >= 2 for a bend sweep")
+    s = np.linspace(0.0, 1.0, args.steps)[:, None]
+    return bend_study(
+        design,
+        b0 + s * (b1 - b0),
+        g0 + s * (g1 - g0),
+        values=np.arange(args.steps, dtype=float),
+        name="bend",
+        title="uniform-bend command sweep",
+        parameter_name="step",
+        parameter_unit="",
+    )
+
+
+def format_sweep_table(res: SweepResult) -> str:
+    """One line per step: the parameter, every cable tension, and the checks."""
+    names = res.results[0].design.cable_names
+    pname = res.parameter_name + (f" [{res.parameter_unit}]" if res.parameter_unit else "")
+    width = max(len(pname), 10)
+    head = f"{pname:>{width}}  " + "  ".join(f"{'T_' + n + ' [N]':>10}" for n in names)
+    lines = [head + f"  {'stable':>6}  {'planar':>6}  {'verified':>8}"]
+    tensions = res.tensions_N
+    for k in range(len(res)):
+        cells = "  ".join(f"{t:>10.4f}" for t in tensions[k])
+        lines.append(
+            f"{res.values[k]:>{width}g}  {cells}  {_yes(res.stable[k]):>6}  "
+            f"{_yes(res.planar[k]):>6}  {_yes(res.success[k]):>8}"
+        )
+    return "\n".join(lines)
+
+
+def _yes(flag) -> str:
+    return "yes" if flag else "NO"
+
+
+def _exit_code(res: SweepResult) -> int:
+    """0 all verified; 4 every failed step balanced but unstable; 3 otherwise."""
+    if res.success.all():
+        return EXIT_OK
+    failed = [r for r in res.results if not r.success]
+    unstable_only = all(not r.residuals.failures(Tolerances()) and not r.stable for r in failed)
+    return EXIT_UNSTABLE if unstable_only else EXIT_NO_EQUILIBRIUM
+
+
+def run(args) -> int:
+    """Build the sweep, solve it, print and write the results."""
+    if args.csv == STDOUT and args.json == STDOUT:
+        raise CommandError("--csv - and --json -: only one of them can go to stdout")
+    study = study_from_args(args)
+    res = study.run(args.method)
+    to_stdout = STDOUT in (args.csv, args.json)
+    if args.csv is not None:
+        text = res.to_csv(None if args.csv == STDOUT else args.csv)
+        if args.csv == STDOUT:
+            sys.stdout.write(text)
+    if args.json is not None:
+        text = res.to_json(None if args.json == STDOUT else args.json)
+        if args.json == STDOUT:
+            sys.stdout.write(text)
+    if not to_stdout:
+        print(f"{study.title} ({len(res)} steps, method {res.method}, {res.seconds:.2f} s)")
+        print(format_sweep_table(res))
+        for path in (args.csv, args.json):
+            if path is not None:
+                print(f"wrote {path}")
+    code = _exit_code(res)
+    if code != EXIT_OK:
+        bad = np.flatnonzero(~res.success)
+        why = res.results[bad[0]].message.rsplit(": ", 1)[-1]
+        print(
+            f"serpentail sweep: {len(bad)} of {len(res)} steps without a verified equilibrium "
+            f"(first: {res.parameter_name} = {res.values[bad[0]]:g}: {why})",
+            file=sys.stderr,
+        )
+    return code
