@@ -29,7 +29,7 @@ EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_NO_EQUILIBRIUM, EXIT_UNSTABLE = 0, 1, 2
 #: ``NAME``, ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int`` (an exit code);
 #: it raises :class:`SerpentailError` subclasses for bad input or failed solves, which
 #: :func:`main` turns into one-line messages and exit codes.
-SUBCOMMAND_MODULES: tuple[str, ...] = ("cli_reproduce", "cli_sweep")
+SUBCOMMAND_MODULES: tuple[str, ...] = ("cli_reproduce", "cli_sweep", "cli_mjcf")
 
 
 class _InputError(Exception):
