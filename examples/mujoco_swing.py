@@ -81,13 +81,13 @@ for k in range(steps):
 times, angles = np.array(times), np.array(angles)
 forces, moments, tensions = np.array(forces), np.array(moments), np.array(tensions)
 
-fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True, layout="constrained")
 for i in range(design.n_subsegments):
     axes[0].plot(times, angles[:, 2 * i], color=f"C{i}", lw=1, label=f"beta_{i + 1}")
     axes[0].plot(times, angles[:, 2 * i + 1], color=f"C{i}", lw=1, ls="--", label=f"gamma_{i + 1}")
 axes[0].plot(times, commanded, "k:", lw=1, label="commanded gamma")
 axes[0].set_ylabel("joint angle [deg]")
-axes[0].legend(ncol=4, fontsize=7)
+axes[0].legend(ncol=2, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
 for c, name in enumerate("xyz"):
     axes[1].plot(times, forces[:, c], label=f"F_{name}")
     axes[2].plot(times, moments[:, c], label=f"M_{name}")
@@ -95,11 +95,10 @@ axes[1].set_ylabel("force on robot [N]")
 axes[2].set_ylabel("moment on robot [N m]\n(about base origin)")
 axes[2].set_xlabel("time [s]")
 for ax in axes[1:]:
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
 for ax in axes:
     ax.grid(alpha=0.3)
 fig.suptitle(f"{design.name}: sideways swing in MuJoCo (x up, gravity along -x)")
-fig.tight_layout()
 fig.savefig(args.out, dpi=120)
 
 print(f"simulated {times[-1]:.2f} s in {steps} MuJoCo steps of {dt * 1e3:g} ms")
