@@ -135,12 +135,22 @@ def test_bad_design_file_no_traceback(tmp_path):
     assert "masses.disk_g" in proc.stderr and "-58.3" in proc.stderr
 
 
-def test_infeasible_command_exit_3(capsys):
+def test_infeasible_command_exit_5(capsys):
     # cables 1-1 and 2-1 sit on opposite sides; shortening both by 60 mm cannot be met
     code = main(["solve", "--lengths-mm", "180", "240", "240", "420", "480", "480", "--json"])
-    out = json.loads(capsys.readouterr().out)
-    assert code == 3
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
+    assert code == 5
     assert out["success"] is False
+    assert out["error"]["kind"] == "infeasible" and out["error"]["exit_code"] == 5
+    details = out["error"]["details"]
+    assert {"1-1", "2-1"} <= set(details["cables"])
+    assert all(v > 0 for v in details["shortfall_mm"].values())
+    # the nearest feasible command only lengthens cables
+    commanded = [180, 240, 240, 420, 480, 480]
+    nearest = details["nearest_feasible_lengths_mm"]
+    assert all(n >= c - 1e-9 for n, c in zip(nearest, commanded, strict=True))
+    assert len(captured.err.strip().splitlines()) == 1
 
 
 def test_design_subcommand_round_trips(capsys, tmp_path):
@@ -149,3 +159,244 @@ def test_design_subcommand_round_trips(capsys, tmp_path):
     path = tmp_path / "copy.toml"
     path.write_text(text)
     assert st.TailDesign.from_toml(path) == st.TailDesign.paper()
+
+
+# --------------------------------------------------------------------------- typical mistakes
+#: Ten mistakes a new user makes, each with the edit of designs/paper.toml (or None), the
+#: extra arguments, the exit code, and what the one-line message must contain to be
+#: actionable: the key or argument, the value, the unit, and what is allowed or to do.
+#: docs/errors.md lists the same ten with their full messages (checked by test_errors.py).
+TYPICAL_MISTAKES = [
+    (
+        "misspelt-key",
+        ("hole_radius_mm = 34.0", "hole_radius_mn = 34.0"),
+        [],
+        2,
+        ["geometry.hole_radius_mn", "did you mean hole_radius_mm?", "allowed keys"],
+    ),
+    (
+        "metres-in-a-mm-key",
+        ("hole_radius_mm = 34.0", "hole_radius_mm = 0.034"),
+        [],
+        2,
+        ["geometry.hole_radius_mm = 0.034 mm", "0.1 to 1000 mm", "did you give m?", "= 34 mm"],
+    ),
+    (
+        "mm-value-under-a-metre-key",
+        ("disk_to_joint_mm = 40.0", "disk_to_joint_m = 40.0"),
+        [],
+        2,
+        [
+            "geometry.disk_to_joint_m",
+            "did you mean disk_to_joint_mm?",
+            "in mm",
+            "write disk_to_joint_mm = 40.0",
+        ],
+    ),
+    (
+        "negative-mass",
+        ("disk_g = 58.3", "disk_g = -58.3"),
+        [],
+        2,
+        ["masses.disk_g = -58.3 g", "must be >= 0 g", "0 to 10000 g"],
+    ),
+    (
+        "unit-inside-a-string",
+        ("hole_radius_mm = 34.0", 'hole_radius_mm = "34 mm"'),
+        [],
+        2,
+        [
+            'geometry.hole_radius_mm = "34 mm"',
+            "a number in mm",
+            "without quotes",
+            "hole_radius_mm = 34",
+        ],
+    ),
+    (
+        "duplicate-cable-angles",
+        ("cable_angles_deg = [0.0, 120.0, 240.0]", "cable_angles_deg = [0.0, 120.0, 360.0]"),
+        [],
+        2,
+        ["segments[1].cable_angles_deg", "cables 1 (0.0 deg) and 3 (360.0 deg)", "same hole"],
+    ),
+    (
+        "joint-limit-of-90-deg",
+        ("joint_limit_deg = 35.0", "joint_limit_deg = 90.0"),
+        [],
+        2,
+        ["joint_limit_deg = 90.0 deg", "strictly between 0 and 90 deg"],
+    ),
+    (
+        "wrong-number-of-lengths",
+        None,
+        ["--lengths-mm", "240", "240", "240"],
+        2,
+        ["--lengths-mm", "need 6 lengths in mm", "1-1 1-2 1-3 2-1 2-2 2-3", "got 3"],
+    ),
+    (
+        "impossible-command",
+        None,
+        ["--lengths-mm", "180", "240", "240", "420", "480", "480"],
+        5,
+        [
+            "infeasible command",
+            "1-1",
+            "2-1",
+            "too short 1-1 by",
+            "mm",
+            "nearest feasible command [mm]:",
+        ],
+    ),
+    (
+        "lengths-in-metres",
+        None,
+        ["--lengths-mm", "0.24", "0.24", "0.24", "0.48", "0.48", "0.48"],
+        5,
+        [
+            "infeasible command",
+            "below 1% of the straight-tail lengths",
+            "240 mm",
+            "check their unit",
+        ],
+    ),
+]
+
+
+@pytest.mark.parametrize(
+    ("edit", "extra", "code", "needles"),
+    [m[1:] for m in TYPICAL_MISTAKES],
+    ids=[m[0] for m in TYPICAL_MISTAKES],
+)
+@pytest.mark.parametrize("as_json", [False, True], ids=["text", "json"])
+def test_typical_mistake_gets_one_actionable_line(
+    edit, extra, code, needles, as_json, tmp_path, capsys
+):
+    args = ["solve", *extra]
+    if edit is not None:
+        text = (DESIGNS / "paper.toml").read_text()
+        assert text.count(edit[0]) == 1, edit[0]
+        path = tmp_path / "my_tail.toml"
+        path.write_text(text.replace(edit[0], edit[1]))
+        args += ["--design", str(path)]
+    if as_json:
+        args.append("--json")
+    assert main(args) == code
+    captured = capsys.readouterr()
+    err = captured.err
+    assert len(err.strip().splitlines()) == 1, err
+    assert err.startswith("serpentail: ") and "Traceback" not in err
+    for needle in needles:
+        assert needle in err, (needle, err)
+    if as_json:
+        out = json.loads(captured.out)
+        assert out["success"] is False
+        assert out["error"]["exit_code"] == code
+        assert out["error"]["message"] == err.strip()
+    else:
+        assert captured.out == ""  # no table that could look like a result
+
+
+# --------------------------------------------------------------------------- exit codes
+def write_design(tmp_path, design: st.TailDesign) -> str:
+    path = tmp_path / "tail.toml"
+    design.to_toml(path)
+    return str(path)
+
+
+def test_singular_system_exit_6(tmp_path, capsys):
+    """Zero gravity and springs of 1e-6 N/m: no stiffness, the equilibrium is not isolated."""
+    design = st.TailDesign.paper().replace(gravity_m_s2=0.0)
+    for j in range(design.n_segments):
+        design = design.replace_segment(j, spring_stiffness_N_per_m=1e-6)
+    assert main(["solve", "--design", write_design(tmp_path, design), "--json"]) == 6
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
+    assert out["success"] is False and out["error"]["kind"] == "singular"
+    assert out["error"]["details"]["iterations"] > 0
+    assert set(out["error"]["details"]["residuals"]) >= {"equilibrium_Nm", "slack_violation_m"}
+    assert "not isolated" in captured.err and "try:" in captured.err
+
+
+def test_unstable_exit_4(monkeypatch, capsys):
+    """The planar antagonistic equilibrium is a saddle; with no escape allowed, exit 4."""
+    import serpentail.cli as cli
+
+    real = cli.solve_statics
+    monkeypatch.setattr(cli, "solve_statics", lambda d, L: real(d, L, max_saddle_escapes=0))
+    code = main(["solve", "--bend-deg", "25", "-25", "0", "0", "--json"])
+    captured = capsys.readouterr()
+    assert code == 4
+    out = json.loads(captured.out)
+    assert out["error"]["kind"] == "unstable"
+    assert out["error"]["details"]["stability_margin_Nm_per_rad"] < 0
+    assert out["result"]["stable"] is False and out["result"]["success"] is False
+    assert "only an unstable equilibrium" in captured.err
+
+
+def test_not_converged_exit_3(monkeypatch, capsys):
+    """Tolerances below machine precision cannot be met: exit 3 with the residuals."""
+    import serpentail.cli as cli
+
+    real = cli.solve_statics
+    tight = st.Tolerances(equilibrium_Nm=1e-30)
+    monkeypatch.setattr(cli, "solve_statics", lambda d, L: real(d, L, tolerances=tight))
+    assert main(["solve"]) == 3
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    err = captured.err
+    assert len(err.strip().splitlines()) == 1
+    assert "no verified equilibrium after" in err and "equilibrium residual" in err
+    assert "> 1e-30" in err and "try:" in err
+
+
+def test_internal_error_exit_1_without_traceback(monkeypatch, capsys):
+    import serpentail.cli as cli
+
+    def broken(design, lengths):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(cli, "solve_statics", broken)
+    assert main(["solve"]) == 1
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert "internal error" in err and "--debug" in err and "Traceback" not in err
+    with pytest.raises(ZeroDivisionError):
+        main(["solve", "--debug"])
+
+
+def test_debug_shows_the_exception(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text((DESIGNS / "paper.toml").read_text().replace("disk_g = 58.3", "disk_g = -1"))
+    proc = run("solve", "--design", str(path), "--debug")
+    assert proc.returncode != 0
+    assert "Traceback" in proc.stderr and "DesignError" in proc.stderr
+
+
+def test_bend_beyond_the_joint_limit_says_so(capsys):
+    assert main(["solve", "--bend-deg", "40", "40", "0", "0"]) == 5
+    err = capsys.readouterr().err
+    assert "--bend-deg 40 exceeds the joint limit of 35 deg" in err
+
+
+def test_exit_codes_are_distinct_per_failure_kind():
+    from serpentail.cli import EXIT_CODES
+
+    solver_kinds = ["infeasible", "not_converged", "unstable", "singular"]
+    codes = [EXIT_CODES[k] for k in solver_kinds]
+    assert len(set(codes)) == len(codes)
+    assert EXIT_CODES["design"] == EXIT_CODES["command"] == EXIT_CODES["usage"] == 2
+    assert EXIT_CODES["internal"] == 1 and 0 not in EXIT_CODES.values()
+    assert set(codes).isdisjoint({0, 1, 2})
+
+
+def test_interrupt_exit_130_without_traceback(monkeypatch, capsys):
+    import serpentail.cli as cli
+
+    def interrupted(design, lengths):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "solve_statics", interrupted)
+    assert main(["solve", "--json"]) == 130
+    captured = capsys.readouterr()
+    assert captured.err.strip() == "serpentail: interrupted"
+    assert json.loads(captured.out)["error"]["kind"] == "interrupted"

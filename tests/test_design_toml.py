@@ -468,7 +468,7 @@ BAD_FILES = [
     (
         "missing-key",
         without_line("hole_radius_mm"),
-        ["missing required key geometry.hole_radius_mm", "in mm", "> 0"],
+        ["missing required key geometry.hole_radius_mm", "in mm", "0.1 to 1000 mm"],
     ),
     (
         "missing-stiffness",
@@ -548,6 +548,130 @@ BAD_FILES = [
         ["design.toml", "not valid TOML"],
     ),
     ("deep-nesting", "x = " + "[" * 5000, ["design.toml", "not valid TOML"]),
+    # realistic ranges and unit slips
+    (
+        "metres-in-mm-key",
+        sub("hole_radius_mm = 34.0", "hole_radius_mm = 0.034"),
+        [
+            "geometry.hole_radius_mm = 0.034 mm",
+            "realistic range 0.1 to 1000 mm",
+            "did you give m?",
+            "0.034 m = 34 mm",
+        ],
+    ),
+    (
+        "length-too-long",
+        sub("joint_to_disk_mm = 40.0", "joint_to_disk_mm = 40000"),
+        ["geometry.joint_to_disk_mm = 40000 mm", "realistic range 0.1 to 1000 mm"],
+    ),
+    (
+        "mass-too-large",
+        sub("tip_disk_g = 44.35", "tip_disk_g = 44350"),
+        ["masses.tip_disk_g = 44350 g", "0 to 10000 g"],
+    ),
+    (
+        "stiffness-too-large",
+        sub("spring_stiffness_N_per_m = 7500.0", "spring_stiffness_N_per_m = 7.5e12"),
+        ["segments[1].spring_stiffness_N_per_m = 7500000000000.0 N/m", "<= 1e9 N/m"],
+    ),
+    (
+        "gravity-in-cm",
+        sub("gravity_m_s2 = 9.81", "gravity_m_s2 = 981"),
+        ["gravity_m_s2 = 981 m/s^2", "0 to 100 m/s^2"],
+    ),
+    (
+        "angle-beyond-two-turns",
+        sub("[0.0, 120.0, 240.0]", "[0.0, 120.0, 7240.0]"),
+        ["segments[1].cable_angles_deg[3] = 7240.0 deg", "-720 to 720 deg"],
+    ),
+    (
+        "too-many-subsegments",
+        sub("subsegments = 3", "subsegments = 300"),
+        ["segments[1].subsegments = 300", "1 to 200"],
+    ),
+    (
+        "too-many-cables",
+        sub("[0.0, 120.0, 240.0]", "[" + ", ".join(str(5.0 * k) for k in range(40)) + "]"),
+        ["segments[1].cable_angles_deg: 40 cables", "at most 36"],
+    ),
+    (
+        "metre-key-with-mm-value",
+        sub("disk_to_joint_mm = 40.0", "disk_to_joint_m = 40.0"),
+        [
+            "unknown key geometry.disk_to_joint_m",
+            "did you mean disk_to_joint_mm?",
+            "40.0 m = 40000 mm is outside",
+            "write disk_to_joint_mm = 40.0 if you meant 40.0 mm",
+        ],
+    ),
+    (
+        "metre-key-with-metre-value",
+        sub("disk_to_joint_mm = 40.0", "disk_to_joint_m = 0.04"),
+        ["unknown key geometry.disk_to_joint_m", "write disk_to_joint_mm = 40 for 0.04 m"],
+    ),
+    (
+        "kg-key",
+        sub("joint_center_g = 10.91", "joint_center_kg = 0.01091"),
+        ["unknown key masses.joint_center_kg", "write joint_center_g = 10.91 for 0.01091 kg"],
+    ),
+    (
+        "rad-key",
+        sub("joint_limit_deg = 35.0", "joint_limit_rad = 0.6108652381980153"),
+        ["unknown key joint_limit_rad", "did you mean joint_limit_deg?", "write joint_limit_deg"],
+    ),
+    (
+        "N-per-mm-key",
+        sub("spring_stiffness_N_per_m = 2500.0", "spring_stiffness_N_per_mm = 2.5"),
+        [
+            "segments[2].spring_stiffness_N_per_mm",
+            "write spring_stiffness_N_per_m = 2500 for 2.5 N/mm",
+        ],
+    ),
+    (
+        "number-with-unit-in-a-string",
+        sub("rest_length_mm = 25.4", 'rest_length_mm = "25.4 mm"'),
+        ['springs.rest_length_mm = "25.4 mm"', "without quotes", "rest_length_mm = 25.4"],
+    ),
+    (
+        "segments-single-brackets",
+        PAPER_TEXT.replace("[[segments]]", "[segments]"),
+        ["not valid TOML", "write [[segments]] (double brackets)"],
+    ),
+    # geometry that cannot be built
+    (
+        "anchors-cross",
+        sub("joint_offset_mm = 5.77", "joint_offset_mm = 36.0"),
+        [
+            "springs.disk_offset_mm + springs.joint_offset_mm = 40.77 mm",
+            "exceeds geometry.disk_to_joint_mm = 40.0 mm",
+            "anchors cross",
+        ],
+    ),
+    (
+        "spring-shrinks-to-nothing",
+        sub("joint_offset_mm = 5.77", "joint_offset_mm = 0.0").replace(
+            "disk_offset_mm = 4.77", "disk_offset_mm = 39.8"
+        ),
+        [
+            "springs.radius_mm = 5.94 mm",
+            "a beta spring would shrink to",
+            "within joint_limit_deg",
+            "longer than 0.1 mm",
+        ],
+    ),
+    (
+        "disks-meet-at-the-limit",
+        sub("joint_limit_deg = 35.0", "joint_limit_deg = 80.0").replace(
+            "hole_radius_mm = 34.0", "hole_radius_mm = 45.0"
+        ),
+        [
+            "geometry.hole_radius_mm = 45.0 mm",
+            "joint_limit_deg = 80 deg",
+            "neighbouring disks would meet",
+            # by hand: cos(phi) = cos(80 deg)^2 = 0.030154, (40 + 40 cos(phi) - 0.1) / sin(phi)
+            "below 41.12 mm",
+        ],
+    ),
     ("too-many-digits", "x = " + "1" * 5000 + "\n" + PAPER_TEXT, ["design.toml", "TOML"]),
 ]
 
@@ -729,3 +853,20 @@ def test_fuzz_through_files(tmp_path):
             assert isinstance(load_design(path), TailDesign)
         except DesignError as exc:
             assert_one_line(str(exc))
+
+
+def test_round_trip_is_exact_for_awkward_floats():
+    """Some SI floats are the image of no short decimal under the mm or deg conversion
+    (0.030632812500000002 kg, 4.702791534208636 rad); the dump writes a longer decimal
+    that loads back to exactly the same float."""
+    design = TailDesign.paper().replace(
+        tip_disk_mass_kg=0.030632812500000002,
+        segments=(Segment(3, (4.702791534208636, 1.0), 7500.0),),
+    )
+    text = dump_design(design)
+    assert "tip_disk_g = 30.632812500000002" in text
+    assert loads_design(text) == design
+    # the decimal as written is what is converted: 30.1 mm is exactly 0.0301 m
+    assert loads_design(sub("hole_radius_mm = 34.0", "hole_radius_mm = 30.1")).hole_radius_m == (
+        0.0301
+    )

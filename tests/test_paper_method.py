@@ -150,3 +150,20 @@ def test_claims_need_only_the_studies_they_use(studies):
     only = {"parallel": studies["parallel"]}
     claims = section5_claims(only)
     assert claims and all("5.1" in c.where for c in claims)
+
+
+def test_solve_statics_method_paper_is_the_paper_procedure(paper):
+    lengths = st.cable_lengths(paper, st.uniform_bend(paper, [20, 20], [10, 10]))
+    via_method = st.solve_statics(paper, lengths, method="paper")
+    direct = solve_statics_paper(paper, lengths)
+    assert via_method.method == "paper"
+    np.testing.assert_array_equal(via_method.q, direct.q)
+    with pytest.raises(CommandError, match="method"):
+        st.solve_statics(paper, lengths, method="fsolve")
+
+
+def test_a_paper_solution_that_is_not_physical_is_a_documented_failure(paper):
+    res = st.solve_statics(paper, st.straight_cable_lengths(paper), method="paper")
+    assert not res.success and res.status != "ok" and "method='exact'" in res.hint
+    with pytest.raises(st.SolverError):
+        st.require_success(res)

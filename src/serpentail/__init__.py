@@ -20,7 +20,17 @@ from .cables import (
 )
 from .design import Segment, TailDesign
 from .equilibrium import Residuals, StaticEquilibrium, Tolerances
-from .errors import CommandError, DesignError, SerpentailError, SolverError
+from .errors import (
+    CommandError,
+    ConvergenceError,
+    DesignError,
+    InfeasibleCommandError,
+    SerpentailError,
+    SingularSystemError,
+    SolverError,
+    UnstableEquilibriumError,
+)
+from .feasibility import Infeasibility, check_feasibility
 from .kinematic_model import KinematicSolution, solve_kinematic, uniform_bend, uniform_bend_rad
 from .kinematics import TailPose, forward_kinematics, join_angles, split_angles
 from .loads import base_wrench, joint_moments
@@ -34,11 +44,15 @@ __version__ = "0.1.0"
 
 __all__ = [
     "CommandError",
+    "ConvergenceError",
     "DesignError",
+    "InfeasibleCommandError",
+    "Infeasibility",
     "KinematicSolution",
     "Residuals",
     "Segment",
     "SerpentailError",
+    "SingularSystemError",
     "SolverError",
     "STUDY_NAMES",
     "StaticEquilibrium",
@@ -47,10 +61,12 @@ __all__ = [
     "TailDesign",
     "TailPose",
     "Tolerances",
+    "UnstableEquilibriumError",
     "base_wrench",
     "cable_jacobian",
     "cable_lengths",
     "check_cable_lengths",
+    "check_feasibility",
     "forward_kinematics",
     "join_angles",
     "joint_moments",

@@ -164,10 +164,20 @@ def cable_lengths_from_holes(design: TailDesign, q: np.ndarray) -> np.ndarray:
 
 
 def check_cable_lengths(design: TailDesign, lengths_m) -> np.ndarray:
-    """Validate a vector of commanded cable lengths and return it as float array [m]."""
+    """Validate a vector of commanded cable lengths and return it as float array [m].
+
+    Any finite positive length is a valid command: one longer than every path the cable
+    can take leaves it slack, and one that no configuration can meet is reported by
+    :func:`serpentail.solve_statics` (status ``"infeasible"``), not here.
+
+    Raises
+    ------
+    CommandError
+        For non-numbers, a wrong count, or a length that is not finite and > 0 m.
+    """
     try:
         lengths = np.asarray(lengths_m, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise CommandError(f"cable lengths must be numbers in m: {exc}") from None
     if lengths.shape != (design.n_cables,):
         raise CommandError(
@@ -178,6 +188,7 @@ def check_cable_lengths(design: TailDesign, lengths_m) -> np.ndarray:
     if np.any(bad):
         c = int(np.argmax(bad))
         raise CommandError(
-            f"cable {design.cable_names[c]} length = {lengths[c]!r} m: must be finite and > 0"
+            f"cable {design.cable_names[c]} length = {float(lengths[c])!r} m: must be finite "
+            f"and > 0 m (a command longer than the cable's path is fine: it goes slack)"
         )
     return lengths

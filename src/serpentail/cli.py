@@ -1,8 +1,11 @@
 """The ``serpentail`` command line.
 
-Exit codes: 0 success; 2 bad input (arguments, design file or command); 3 no verified
-equilibrium was found; 4 only an unstable equilibrium was found; 1 an internal error
-(a bug: please report it with ``--debug`` output).
+Exit codes (docs/cli.md, docs/errors.md): 0 success; 1 an internal error (a bug: please
+report it with ``--debug`` output); 2 bad input (arguments, design file or command);
+3 no verified equilibrium (the solver did not converge); 4 only an unstable equilibrium
+was found; 5 the commanded lengths cannot be met within the joint limits; 6 a singular
+system; 130 interrupted.  Every failure prints one line on stderr and, with ``--json``,
+one JSON error object on stdout; no traceback is shown unless ``--debug`` is given.
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ import argparse
 import importlib
 import json
 import sys
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
@@ -18,12 +22,27 @@ import numpy as np
 from . import __version__
 from .cables import cable_lengths, straight_cable_lengths
 from .design import TailDesign
-from .equilibrium import StaticEquilibrium, Tolerances
-from .errors import CommandError, DesignError, SerpentailError
+from .equilibrium import StaticEquilibrium
+from .errors import CommandError, InfeasibleCommandError, SerpentailError, SolverError
 from .kinematic_model import uniform_bend
-from .statics import solve_statics
+from .statics import require_success, solve_statics
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_NO_EQUILIBRIUM, EXIT_UNSTABLE = 0, 1, 2, 3, 4
+EXIT_INFEASIBLE, EXIT_SINGULAR, EXIT_INTERRUPTED = 5, 6, 130
+
+#: Exit code of every error kind (``SerpentailError.kind``, plus ``usage`` and ``internal``).
+EXIT_CODES: dict[str, int] = {
+    "usage": EXIT_INPUT,
+    "design": EXIT_INPUT,
+    "command": EXIT_INPUT,
+    "infeasible": EXIT_INFEASIBLE,
+    "solver": EXIT_NO_EQUILIBRIUM,
+    "not_converged": EXIT_NO_EQUILIBRIUM,
+    "unstable": EXIT_UNSTABLE,
+    "singular": EXIT_SINGULAR,
+    "internal": EXIT_INTERNAL,
+    "interrupted": EXIT_INTERRUPTED,
+}
 
 #: Further subcommands, one module each (relative to this package).  Each module defines
 #: ``NAME``, ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int`` (an exit code);
@@ -124,6 +143,12 @@ def lengths_from_args(design: TailDesign, args) -> np.ndarray:
                 f"--lengths-mm: need {design.n_cables} lengths in mm (cables "
                 f"{' '.join(design.cable_names)}), got {len(args.lengths_mm)}"
             )
+        for name, value in zip(design.cable_names, args.lengths_mm, strict=True):
+            if not np.isfinite(value) or value <= 0:
+                raise CommandError(
+                    f"--lengths-mm: cable {name} = {value:g} mm: must be finite and > 0 mm "
+                    f"(a length longer than the cable's path is fine: the cable goes slack)"
+                )
         return np.asarray(args.lengths_mm, dtype=float) * 1e-3
     return straight_cable_lengths(design)
 
@@ -187,15 +212,44 @@ def _run(args) -> int:
     design = design_from_args(args)
     lengths = lengths_from_args(design, args)
     eq = solve_statics(design, lengths)
+    try:
+        require_success(eq)
+    except InfeasibleCommandError as exc:
+        _add_bend_hint(exc, design, args)
+        raise
     if args.json:
         print(json.dumps(eq.to_dict(), indent=2))
     else:
         print(format_table(eq))
-    if eq.success:
-        return EXIT_OK
-    print(f"serpentail solve: {eq.message}", file=sys.stderr)
-    balanced = not eq.residuals.failures(Tolerances())
-    return EXIT_UNSTABLE if balanced and not eq.stable else EXIT_NO_EQUILIBRIUM
+    return EXIT_OK
+
+
+def _add_bend_hint(exc: InfeasibleCommandError, design: TailDesign, args) -> None:
+    """Point at a ``--bend-deg`` angle beyond the joint limit, the likely cause."""
+    if args.bend_deg is None:
+        return
+    limit = float(np.degrees(design.joint_limit_rad))
+    beyond = [v for v in args.bend_deg if abs(v) > limit]
+    if beyond:
+        hint = (
+            f"--bend-deg {beyond[0]:g} exceeds the joint limit of {limit:.4g} deg "
+            f"(joint_limit_deg): every joint of that segment would have to bend that far"
+        )
+        exc.args = (f"{exc.message}; {hint}",)
+        exc.hint = f"{hint}; {exc.hint}"
+
+
+def error_object(kind: str, message: str, exc: SerpentailError | None = None) -> dict:
+    """The JSON error object that ``--json`` prints on stdout for a failure."""
+    error = {"kind": kind, "exit_code": EXIT_CODES[kind], "message": message}
+    out: dict = {"success": False, "error": error}
+    if exc is not None:
+        error["hint"] = exc.hint
+        error["details"] = exc.details()
+        result = getattr(exc, "result", None)
+        if kind == "unstable" and isinstance(result, StaticEquilibrium):
+            out["result"] = result.to_dict()  # verified, but unstable
+    return out
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -205,40 +259,50 @@ def main(argv: Sequence[str] | None = None) -> int:
     want_json = "--json" in argv
     parser = _build_parser()
 
-    def fail(kind: str, message: str, code: int) -> int:
-        print(message, file=sys.stderr)
+    def fail(kind: str, message: str, exc: SerpentailError | None = None) -> int:
+        print(_one_line(message), file=sys.stderr)
         if want_json:
-            print(json.dumps({"success": False, "error": {"kind": kind, "message": message}}))
-        return code
+            print(json.dumps(error_object(kind, _one_line(message), exc), indent=2))
+        return EXIT_CODES[kind]
 
     try:
-        args = parser.parse_args(argv)
-        if args.command is None:
-            parser.print_help()
-            return EXIT_INPUT
-        return _run(args)
+        with warnings.catch_warnings():
+            if not debug:  # numerical warnings are noise here: every result is verified
+                warnings.simplefilter("ignore")
+            args = parser.parse_args(argv)
+            if args.command is None:
+                parser.print_help()
+                return EXIT_INPUT
+            return _run(args)
     except BrokenPipeError:  # e.g. `serpentail solve --json | head`: not an error of ours
         import os
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_OK
     except _InputError as exc:
-        return fail("usage", str(exc), EXIT_INPUT)
-    except (DesignError, CommandError) as exc:
-        if debug:
-            raise
-        kind = "design" if isinstance(exc, DesignError) else "command"
-        return fail(kind, f"serpentail: {exc}", EXIT_INPUT)
+        return fail("usage", str(exc))
     except SerpentailError as exc:
         if debug:
             raise
-        return fail("solver", f"serpentail: {exc}", EXIT_NO_EQUILIBRIUM)
+        kind = (
+            exc.kind
+            if exc.kind in EXIT_CODES
+            else ("solver" if isinstance(exc, SolverError) else "command")
+        )
+        return fail(kind, f"serpentail: {exc}", exc)
+    except KeyboardInterrupt:
+        if debug:
+            raise
+        return fail("interrupted", "serpentail: interrupted")
     except Exception as exc:  # a bug: never show a traceback unless asked to
         if debug:
             raise
-        return fail(
-            "internal", f"serpentail: internal error: {exc!r} (rerun with --debug)", EXIT_INTERNAL
-        )
+        return fail("internal", f"serpentail: internal error: {exc!r} (rerun with --debug)")
+
+
+def _one_line(text: str) -> str:
+    """Any line breaks collapsed, so that stderr gets exactly one line."""
+    return " ".join(str(text).splitlines())
 
 
 if __name__ == "__main__":  # pragma: no cover

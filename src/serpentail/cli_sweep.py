@@ -8,8 +8,8 @@ command sweep, linear from one per-segment command to another::
 Each command is beta_1..beta_n then gamma_1..gamma_n of the segments [deg], as in
 ``serpentail solve --bend-deg``.  ``--csv FILE`` / ``--json FILE`` write the results
 (``-`` for stdout, which replaces the table).  Exit codes: 0 when every step has a
-verified, stable equilibrium; 4 when the failed steps are balanced but unstable; 3
-otherwise (the results are still printed and written).
+verified, stable equilibrium; otherwise that of the first failed step's status, as for
+``serpentail solve`` (docs/cli.md); the results are still printed and written.
 """
 
 from __future__ import annotations
@@ -19,15 +19,13 @@ import sys
 
 import numpy as np
 
-from .cli import add_design_argument, design_from_args
-from .equilibrium import Tolerances
+from .cli import EXIT_CODES, EXIT_OK, add_design_argument, design_from_args
 from .errors import CommandError
 from .studies import STUDY_NAMES, Study, bend_study, paper_study
 from .sweep import METHODS, SweepResult
 
 NAME = "sweep"
 HELP = "a sweep of solves by continuation: a paper study or a uniform-bend command sweep"
-EXIT_OK, EXIT_NO_EQUILIBRIUM, EXIT_UNSTABLE = 0, 3, 4
 STDOUT = "-"
 
 
@@ -133,12 +131,11 @@ def _yes(flag) -> str:
 
 
 def _exit_code(res: SweepResult) -> int:
-    """0 all verified; 4 every failed step balanced but unstable; 3 otherwise."""
+    """0 when every step is verified; else the exit code of the first failed step's status."""
     if res.success.all():
         return EXIT_OK
-    failed = [r for r in res.results if not r.success]
-    unstable_only = all(not r.residuals.failures(Tolerances()) and not r.stable for r in failed)
-    return EXIT_UNSTABLE if unstable_only else EXIT_NO_EQUILIBRIUM
+    first = res.results[int(np.flatnonzero(~res.success)[0])]
+    return EXIT_CODES[first.status]
 
 
 def run(args) -> int:

@@ -100,6 +100,15 @@ def _shown(value: object) -> str:
     return repr(value)
 
 
+def _num(x: float) -> str:
+    """A range bound in short notation: ``0.1``, ``1000``, ``1e9``."""
+    text = f"{x:g}"
+    if "e" in text:
+        mantissa, exponent = text.split("e")
+        text = f"{mantissa}e{int(exponent)}"
+    return text
+
+
 def allowed_text(rule: str, realistic: tuple[float | None, float | None] | None, unit: str):
     """Everything a field allows, in words: its rule and its realistic range.
 
@@ -108,7 +117,7 @@ def allowed_text(rule: str, realistic: tuple[float | None, float | None] | None,
     >>> allowed_text(">0", (0.1, 1000.0), "mm")
     '0.1 to 1000 mm'
     >>> allowed_text(">0", (None, 1e9), "N/m")
-    '> 0 and <= 1e+09 N/m'
+    '> 0 and <= 1e9 N/m'
     """
     unit_txt = f" {unit}" if unit else ""
     low, high = realistic if realistic is not None else (None, None)
@@ -117,12 +126,12 @@ def allowed_text(rule: str, realistic: tuple[float | None, float | None] | None,
     if rule == ">=1" and low is None:
         low = 1.0
     if low is not None and high is not None:
-        return f"{low:g} to {high:g}{unit_txt}"
+        return f"{_num(low)} to {_num(high)}{unit_txt}"
     if high is not None:
         lead = "" if rule == "finite" else f"{_RULE_TEXT[rule]} and "
-        return f"{lead}<= {high:g}{unit_txt}"
+        return f"{lead}<= {_num(high)}{unit_txt}"
     if low is not None:
-        return f">= {low:g}{unit_txt}"
+        return f">= {_num(low)}{unit_txt}"
     return f"{_RULE_TEXT[rule]}{unit_txt if rule != 'finite' else ''}"
 
 
@@ -542,7 +551,12 @@ class TailDesign:
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        segs = tuple(self.segments)
+        try:
+            segs = tuple(self.segments)
+        except TypeError:
+            raise DesignError(
+                f"segments = {self.segments!r}: must be a sequence of serpentail.Segment"
+            ) from None
         object.__setattr__(self, "segments", segs)
         if len(segs) == 0:
             raise DesignError("segments = []: a tail needs at least one segment")

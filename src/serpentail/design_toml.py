@@ -40,37 +40,41 @@ The layout of ``designs/paper.toml``::
 
 Keys, units and rules (``*`` marks an optional key; its default follows the rule):
 
-========================================  =====  ==================  ============================
-key                                       unit   rule, default       TailDesign / Segment field
-========================================  =====  ==================  ============================
-``name`` *                                --     string, ``""``      ``name``
-``gravity_m_s2`` *                        m/s^2  >= 0, ``9.81``      ``gravity_m_s2``
-``joint_limit_deg`` *                     deg    in (0, 90), ``35``  ``joint_limit_rad``
-``geometry.disk_to_joint_mm``             mm     > 0                 ``disk_to_joint_m``
-``geometry.joint_to_disk_mm``             mm     > 0                 ``joint_to_disk_m``
-``geometry.hole_radius_mm``               mm     > 0                 ``hole_radius_m``
-``springs.radius_mm``                     mm     > 0, < hole radius  ``spring_radius_m``
-``springs.joint_offset_mm``               mm     >= 0                ``spring_joint_offset_m``
-``springs.disk_offset_mm``                mm     >= 0                ``spring_disk_offset_m``
-``springs.rest_length_mm``                mm     > 0                 ``spring_rest_length_m``
-``masses.disk_g``                         g      >= 0                ``disk_mass_kg``
-``masses.tip_disk_g``                     g      >= 0                ``tip_disk_mass_kg``
-``masses.joint_center_g``                 g      >= 0                ``joint_center_mass_kg``
-``masses.disk_com_offset_mm`` *           mm     finite, ``0``       ``disk_com_offset_m``
-``masses.tip_com_offset_mm`` *            mm     finite, ``0``       ``tip_com_offset_m``
-``segments[j].subsegments``               --     integer >= 1        ``subsegments``
-``segments[j].spring_stiffness_N_per_m``  N/m    > 0                 ``spring_stiffness_N_per_m``
-``segments[j].spring_preload_N`` *        N      finite, ``0``       ``spring_preload_N``
-``segments[j].cable_angles_deg``          deg    see below           ``cable_angles_rad``
-``segments[j].disk_g`` *                  g      >= 0, the tail's    ``disk_mass_kg`` (``None``)
-========================================  =====  ==================  ============================
+========================================  =====  =======================  ========================
+key                                       unit   rule, default            TailDesign / Segment
+========================================  =====  =======================  ========================
+``name`` *                                --     string, ``""``           ``name``
+``gravity_m_s2`` *                        m/s^2  0 to 100, ``9.81``       ``gravity_m_s2``
+``joint_limit_deg`` *                     deg    in (0, 90), ``35``       ``joint_limit_rad``
+``geometry.disk_to_joint_mm``             mm     0.1 to 1000              ``disk_to_joint_m``
+``geometry.joint_to_disk_mm``             mm     0.1 to 1000              ``joint_to_disk_m``
+``geometry.hole_radius_mm``               mm     0.1 to 1000, see below   ``hole_radius_m``
+``springs.radius_mm``                     mm     0.1 to 1000, < hole      ``spring_radius_m``
+``springs.joint_offset_mm``               mm     0 to 1000                ``spring_joint_offset_m``
+``springs.disk_offset_mm``                mm     0 to 1000                ``spring_disk_offset_m``
+``springs.rest_length_mm``                mm     0.1 to 1000              ``spring_rest_length_m``
+``masses.disk_g``                         g      0 to 10000               ``disk_mass_kg``
+``masses.tip_disk_g``                     g      0 to 10000               ``tip_disk_mass_kg``
+``masses.joint_center_g``                 g      0 to 10000               ``joint_center_mass_kg``
+``masses.disk_com_offset_mm`` *           mm     -1000 to 1000, ``0``     ``disk_com_offset_m``
+``masses.tip_com_offset_mm`` *            mm     -1000 to 1000, ``0``     ``tip_com_offset_m``
+``segments[j].subsegments``               --     integer, 1 to 200        ``subsegments``
+``segments[j].spring_stiffness_N_per_m``  N/m    > 0 and <= 1e9           (same name)
+``segments[j].spring_preload_N`` *        N      finite, ``0``            ``spring_preload_N``
+``segments[j].cable_angles_deg``          deg    see below                ``cable_angles_rad``
+``segments[j].disk_g`` *                  g      0 to 10000, the tail's   ``disk_mass_kg`` or None
+========================================  =====  =======================  ========================
 
 * ``segments`` must be an array of tables (one ``[[segments]]`` per segment, base to tip)
   with at least one entry.
-* ``cable_angles_deg`` is a non-empty array of finite numbers; two cables of a segment may
-  not share a hole, i.e. no two angles may be equal modulo 360 deg.
-* The spring anchors may not coincide: ``springs.disk_offset_mm + springs.joint_offset_mm``
-  must differ from both link lengths of ``[geometry]``.
+* ``cable_angles_deg`` is a non-empty array of at most 36 numbers from -720 to 720; two
+  cables of a segment may not share a hole, i.e. no two angles may be equal modulo 360 deg.
+* The tail has at most 200 subsegments in all.
+* The geometry must be buildable (:func:`serpentail.design.check_geometry`): the spring
+  anchors may not coincide or cross (``springs.disk_offset_mm + springs.joint_offset_mm``
+  must be less than both link lengths of ``[geometry]``), no spring may get shorter than
+  0.1 mm within the joint range, and neighbouring disks must clear each other by 0.1 mm at
+  the cable holes with both joints at ``joint_limit_deg``.
 * The optional top-level defaults (9.81 m/s^2 and 35 deg) are those of
   :class:`~serpentail.design.TailDesign`; a missing key takes the dataclass default.
 * Integers and floats are both accepted for numbers (``40`` and ``40.0``);
@@ -80,10 +84,20 @@ key                                       unit   rule, default       TailDesign 
   silently falls back to a default.
 
 Conversion to SI: lengths ``x 1e-3`` (mm -> m), masses ``x 1e-3`` (g -> kg), angles with
-:func:`math.radians`.  The factor 1e-3 is applied as an exact decimal shift before a single
-rounding, so ``hole_radius_mm = 30.1`` loads as exactly the float ``0.0301`` (plain float
-arithmetic would give ``0.030100000000000002``); :func:`dump_design` writes the shortest
-decimals that load back to the same floats, so ``load_design(dump_design(d)) == d``.
+:func:`math.radians`.  The factor 1e-3 is applied to the decimal as written, as an exact
+decimal shift before a single rounding, so ``hole_radius_mm = 30.1`` loads as exactly the
+float ``0.0301`` (plain float arithmetic would give ``0.030100000000000002``).
+:func:`dump_design` writes the shortest decimals that load back to the same floats; for
+the few floats that no short decimal reaches, it writes a longer one (more than 17
+significant digits, converted in exact decimal arithmetic, angles too), so
+``load_design(dump_design(d)) == d`` for every design.
+
+Realistic ranges (``REALISTIC_RANGES`` in :mod:`serpentail.design`): a value that passes
+its rule but lies outside them (a length over 1000 mm or under 0.1 mm, a mass over
+10 kg, ...) is almost always a unit slip and is rejected, with the converted value when
+that fits (``geometry.hole_radius_mm = 0.034 mm: ... did you give m? ... = 34 mm``).  A
+key written with another unit (``disk_to_joint_m``, ``disk_kg``, ``..._N_per_mm``) is
+unknown, and its message gives the key and value to write instead.
 
 Error messages
 --------------
@@ -99,6 +113,7 @@ at all raises ``TypeError``).
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as _dt
 import difflib
 import errno
@@ -109,15 +124,20 @@ import sys
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
-from decimal import Decimal
+from decimal import Decimal, localcontext
 from pathlib import Path
 
 from .design import (
-    ANCHOR_GAP_TOL_M,
     DUPLICATE_ANGLE_TOL_RAD,
+    MAX_CABLES_PER_SEGMENT,
+    REALISTIC_RANGES,
+    FieldLabels,
     Segment,
     TailDesign,
+    allowed_text,
+    check_geometry,
     check_number,
+    duplicate_angle,
 )
 from .errors import DesignError
 
@@ -125,10 +145,11 @@ __all__ = ["load_design", "loads_design", "dump_design"]
 
 _REQUIRED = object()
 
-#: Anchors closer than this along the axis (mm) are treated as coincident (as in design.py).
-_ANCHOR_TOL_MM = ANCHOR_GAP_TOL_M * 1e3
 _DUPLICATE_ANGLE_TOL_DEG = math.degrees(DUPLICATE_ANGLE_TOL_RAD)
 _MAX_SHOWN = 80
+_DEFAULT_LIMIT_RAD = next(
+    f.default for f in dataclasses.fields(TailDesign) if f.name == "joint_limit_rad"
+)
 _COMMENT_COLUMN = 29
 
 
@@ -144,6 +165,25 @@ class _Key:
     default: object = _REQUIRED
     integer: bool = False
     comment: str = ""
+
+    @property
+    def realistic(self) -> tuple[float | None, float | None] | None:
+        """The field's realistic range (design.REALISTIC_RANGES) in the file's unit."""
+        si = REALISTIC_RANGES.get(self.attr)
+        if si is None:
+            return None
+        factor = {"milli": 1e3, "deg": 180.0 / math.pi, "one": 1.0}[self.scale]
+        return tuple(None if x is None else _round_bound(x * factor) for x in si)
+
+    @property
+    def slips(self) -> tuple[tuple[str, float], ...]:
+        """Units a user may type by mistake for this key (m for mm)."""
+        return (("m", 1e3),) if self.unit == "mm" else ()
+
+
+def _round_bound(x: float) -> float:
+    """A range bound converted to file units, without float noise (1e-4 m -> 0.1 mm)."""
+    return float(f"{x:.12g}")
 
 
 _TOP_KEYS = (
@@ -205,12 +245,13 @@ _SEGMENT_KEY_ORDER = (
 )
 _TOP_KEY_ORDER = ("name", "gravity_m_s2", "joint_limit_deg", *_TABLES, "segments")
 
-_RULE_TEXT = {
-    "finite": "any finite value",
-    ">0": "> 0",
-    ">=0": ">= 0",
-    ">=1": ">= 1",
-    "(0,90)": "strictly between 0 and 90",
+#: Unit suffixes a user may write instead of the file's own: for a key ending in the file's
+#: suffix, ``(suffix written, factor to the file's unit, unit written)``.
+_UNIT_VARIANTS: dict[str, tuple[tuple[str, float, str], ...]] = {
+    "_mm": (("_m", 1e3, "m"), ("_cm", 10.0, "cm")),
+    "_g": (("_kg", 1e3, "kg"),),
+    "_deg": (("_rad", 180.0 / math.pi, "rad"),),
+    "_N_per_m": (("_N_per_mm", 1e3, "N/mm"),),
 }
 
 
@@ -322,57 +363,162 @@ def _unit_text(unit: str) -> str:
 
 
 # --------------------------------------------------------------------------- checks
-def _check_keys(table: Mapping, allowed: tuple[str, ...], where: str, label: str) -> None:
-    """Reject keys of ``table`` not in ``allowed`` (``where``: key prefix, ``label``: place)."""
+def _check_keys(
+    table: Mapping,
+    allowed: tuple[str, ...],
+    where: str,
+    label: str,
+    specs: tuple[_Key, ...] = (),
+) -> None:
+    """Reject keys of ``table`` not in ``allowed`` (``where``: key prefix, ``label``: place).
+
+    A key that differs from an allowed one only in its unit (``disk_to_joint_m`` for
+    ``disk_to_joint_mm``) gets the value converted, or the hint that it already looks like
+    the file's unit.
+    """
     for key in table:
         if key in allowed:
             continue
-        lowered = {a.lower(): a for a in allowed}
-        close = difflib.get_close_matches(str(key).lower(), list(lowered), n=1)
-        hint = f" (did you mean {lowered[close[0]]}?)" if close else ""
+        hint = _unit_variant_hint(str(key), table[key], specs) or _close_name(str(key), allowed)
         raise DesignError(
             f"unknown key {where}{_show_key(str(key))}{hint}; allowed keys {label}: "
             + ", ".join(allowed)
         )
 
 
+def _close_name(key: str, allowed: tuple[str, ...]) -> str:
+    lowered = {a.lower(): a for a in allowed}
+    close = difflib.get_close_matches(key.lower(), list(lowered), n=1)
+    return f" (did you mean {lowered[close[0]]}?)" if close else ""
+
+
+def _unit_variant_hint(key: str, value: object, specs: tuple[_Key, ...]) -> str:
+    """ " (did you mean x_mm? ...)" for ``x_m`` and the like, or ""."""
+    for spec in specs:
+        for suffix, variants in _UNIT_VARIANTS.items():
+            if not spec.key.endswith(suffix):
+                continue
+            base = spec.key[: -len(suffix)]
+            for written, factor, unit in variants:
+                if key != base + written:
+                    continue
+                head = f" (did you mean {spec.key}? this file gives it in {spec.unit}"
+                if isinstance(value, bool) or not isinstance(value, (int, float)):
+                    return head + ")"
+                x = float(value)
+                low, high = spec.realistic or (None, None)
+
+                def fits(y: float, low=low, high=high) -> bool:
+                    return (
+                        math.isfinite(y)
+                        and (low is None or y >= low)
+                        and (high is None or y <= high)
+                    )
+
+                if fits(x * factor):
+                    return f"{head}: write {spec.key} = {x * factor:.6g} for {_show(value)} {unit})"
+                if fits(x):
+                    return (
+                        f"{head}: {_show(value)} {unit} = {x * factor:.6g} {spec.unit} is outside "
+                        f"the realistic range {allowed_text(spec.rule, spec.realistic, spec.unit)}"
+                        f", so write {spec.key} = {_show(value)} if you meant {_show(value)} "
+                        f"{spec.unit})"
+                    )
+                return head + ")"
+    return ""
+
+
 def _number(path: str, value: object, spec: _Key) -> float | int:
     """Check one number in file units with :func:`~serpentail.design.check_number`."""
+    allowed = allowed_text(spec.rule, spec.realistic, spec.unit)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         kind = "an integer" if spec.integer else "a number"
+        quoted = ""
+        if isinstance(value, str):
+            try:
+                float(value.split()[0] if value.split() else "")
+                quoted = f"; write it without quotes (and without a unit), e.g. {spec.key} = "
+                quoted += value.split()[0]
+            except ValueError:
+                pass
         raise DesignError(
             f"{path} = {_show(value)}: must be {kind}{' in ' + spec.unit if spec.unit else ''}"
-            f" ({_RULE_TEXT[spec.rule]}), got {_type_name(value)}"
+            f" ({allowed}), got {_type_name(value)}{quoted}"
         )
     if isinstance(value, int) and abs(value) > sys.float_info.max:  # float() would overflow
         raise DesignError(
             f"{path} = {_show(value)}{_unit_text(spec.unit)}: too large to be a finite "
-            f"number (allowed: {_RULE_TEXT[spec.rule]}{_unit_text(spec.unit)})"
+            f"number (allowed: {allowed})"
         )
-    return check_number(path, value, spec.unit, spec.rule, integer=spec.integer)
+    return check_number(
+        path,
+        value,
+        spec.unit,
+        spec.rule,
+        integer=spec.integer,
+        realistic=spec.realistic,
+        slips=spec.slips,
+    )
 
 
 def _missing(path: str, spec: _Key) -> DesignError:
     kind = "an integer" if spec.integer else "a number"
     unit = f" in {spec.unit}" if spec.unit else ""
     return DesignError(
-        f"missing required key {path}: {kind}{unit} ({_RULE_TEXT[spec.rule]}) is needed"
+        f"missing required key {path}: {kind}{unit} "
+        f"({allowed_text(spec.rule, spec.realistic, spec.unit)}) is needed"
     )
 
 
-def _shift(value: float | int, exponent: int) -> float:
-    """``value * 10**exponent`` by moving the decimal point of its shortest repr.
+class _FileFloat(float):
+    """A float read from a file that remembers the decimal as written (``.decimal``).
+
+    The conversions to SI start from that decimal, so a value means what it says, and
+    :func:`dump_design` can write any SI float as a decimal that loads back to it exactly.
+    """
+
+    def __new__(cls, text: str) -> _FileFloat:
+        self = super().__new__(cls, text)
+        self.decimal = Decimal(text)
+        return self
+
+    def __repr__(self) -> str:
+        return float.__repr__(self)
+
+
+def _decimal(value: float | int | Decimal) -> Decimal:
+    """The exact decimal of a file value: as written, else the shortest repr."""
+    if isinstance(value, Decimal):
+        return value
+    written = getattr(value, "decimal", None)
+    return written if written is not None else Decimal(repr(value))
+
+
+def _shift(value: float | int | Decimal, exponent: int) -> float:
+    """``value * 10**exponent`` by moving the decimal point of its decimal.
 
     Exact in decimal, then rounded once: ``30.1`` (mm) gives the float ``0.0301`` (m), the
     same as typing ``0.0301``, whereas ``30.1 / 1000`` gives ``0.030100000000000002``.
     """
-    return float(Decimal(repr(value)).scaleb(exponent))
+    return float(_decimal(value).scaleb(exponent))
 
 
-def _to_si(value: float | int, scale: str) -> float:
+#: pi to 50 digits, for the degree conversion of long decimals.
+_PI = Decimal("3.14159265358979323846264338327950288419716939937510")
+#: A decimal with more significant digits than this converts from degrees in exact
+#: arithmetic (correctly rounded); shorter ones, as any typed value, with math.radians.
+_FLOAT_DIGITS = 17
+
+
+def _to_si(value: float | int | Decimal, scale: str) -> float:
     if scale == "milli":
         return _shift(value, -3)
     if scale == "deg":
+        dec = _decimal(value)
+        if dec.is_finite() and len(dec.as_tuple().digits) > _FLOAT_DIGITS:
+            with localcontext() as ctx:
+                ctx.prec = 40
+                return float(dec * _PI / 180)
         return math.radians(float(value))
     return float(value)
 
@@ -391,7 +537,7 @@ def _read_keys(table: Mapping, specs: tuple[_Key, ...], prefix: str, out: dict) 
             continue
         x = _number(path, table[spec.key], spec)
         raw[spec.key] = table[spec.key]  # as written, for messages
-        out[spec.attr] = x if spec.integer else _to_si(float(x), spec.scale)
+        out[spec.attr] = x if spec.integer else _to_si(table[spec.key], spec.scale)
     return raw
 
 
@@ -416,19 +562,21 @@ def _cable_angles(value: object, path: str) -> tuple[float, ...]:
         )
     if not value:
         raise DesignError(f"{path} = []: a segment needs at least one cable (angles in deg)")
-    spec = _Key(_CABLES_KEY, "deg", "finite", "", "deg")
+    if len(value) > MAX_CABLES_PER_SEGMENT:
+        raise DesignError(
+            f"{path}: {len(value)} cables, at most {MAX_CABLES_PER_SEGMENT} per segment are allowed"
+        )
+    spec = _Key(_CABLES_KEY, "deg", "finite", "cable_angles_rad", "deg")
     angles = [float(_number(f"{path}[{k + 1}]", a, spec)) for k, a in enumerate(value)]
-    wrapped = [a % 360.0 for a in angles]
-    for k in range(len(angles)):
-        for m in range(k):
-            d = abs(wrapped[k] - wrapped[m])
-            if min(d, 360.0 - d) < _DUPLICATE_ANGLE_TOL_DEG:
-                raise DesignError(
-                    f"{path}: cables {m + 1} ({_show(value[m])} deg) and {k + 1} "
-                    f"({_show(value[k])} deg) are the same hole modulo 360 deg; "
-                    f"each cable needs its own hole"
-                )
-    return tuple(math.radians(a) for a in angles)
+    radians = tuple(_to_si(a, "deg") for a in value)
+    m, k = duplicate_angle(angles, 360.0, _DUPLICATE_ANGLE_TOL_DEG)
+    if k >= 0:
+        raise DesignError(
+            f"{path}: cables {m + 1} ({_show(value[m])} deg) and {k + 1} "
+            f"({_show(value[k])} deg) are the same hole modulo 360 deg; "
+            f"each cable needs its own hole"
+        )
+    return radians
 
 
 def _segments(doc: Mapping) -> list[Segment]:
@@ -457,7 +605,7 @@ def _segments(doc: Mapping) -> list[Segment]:
             raise DesignError(
                 f"{where} = {_show(seg)}: must be a table ([[segments]]), got {_type_name(seg)}"
             )
-        _check_keys(seg, _SEGMENT_KEY_ORDER, f"{where}.", "in [[segments]]")
+        _check_keys(seg, _SEGMENT_KEY_ORDER, f"{where}.", "in [[segments]]", _SEGMENT_KEYS)
         fields: dict = {}
         _read_keys(seg, _SEGMENT_KEYS, f"{where}.", fields)
         if _CABLES_KEY not in seg:
@@ -469,41 +617,43 @@ def _segments(doc: Mapping) -> list[Segment]:
     return out
 
 
-def _cross_checks(raw: dict) -> None:
-    """The cross-field rules of TailDesign, in file units and with file key names."""
-    geo, spr = raw["geometry"], raw["springs"]
-    if float(spr["radius_mm"]) >= float(geo["hole_radius_mm"]):
-        raise DesignError(
-            f"springs.radius_mm = {_show(spr['radius_mm'])} mm: must be smaller than "
-            f"geometry.hole_radius_mm = {_show(geo['hole_radius_mm'])} mm"
-        )
-    offsets = float(spr["disk_offset_mm"]) + float(spr["joint_offset_mm"])
-    for key, label in (("disk_to_joint_mm", "beta"), ("joint_to_disk_mm", "gamma")):
-        if abs(float(geo[key]) - offsets) < _ANCHOR_TOL_MM:
-            raise DesignError(
-                f"springs.disk_offset_mm + springs.joint_offset_mm = {offsets:g} mm equals "
-                f"geometry.{key} = {_show(geo[key])} mm: the {label} spring anchors coincide "
-                f"(zero spring length); the sum must differ from the link length"
-            )
+def _cross_checks(raw: dict, fields: dict) -> None:
+    """The cross-field rules of TailDesign, with file key names and values as written."""
+    keys = {"joint_limit_rad": "joint_limit_deg"}
+    shown = {"joint_limit_rad": _show(raw[""].get("joint_limit_deg", "35 (default)"))}
+    for table_name, specs in _TABLES.items():
+        for spec in specs:
+            keys[spec.attr] = f"{table_name}.{spec.key}"
+            if spec.key in raw[table_name]:
+                shown[spec.attr] = _show(raw[table_name][spec.key])
+    values = dict(fields)
+    values.setdefault("joint_limit_rad", _DEFAULT_LIMIT_RAD)
+    check_geometry(
+        values,
+        FieldLabels(
+            key=keys.__getitem__, shown=shown.__getitem__, length_unit="mm", length_scale=1e3
+        ),
+    )
 
 
 def _design_from_doc(doc: Mapping) -> TailDesign:
     """Validate a parsed document (file units) and build the design."""
-    _check_keys(doc, _TOP_KEY_ORDER, "", "at the top level")
+    _check_keys(doc, _TOP_KEY_ORDER, "", "at the top level", _TOP_KEYS)
     fields: dict = {}
     if "name" in doc:
         name = doc["name"]
         if not isinstance(name, str):
             raise DesignError(f"name = {_show(name)}: must be a string, got {_type_name(name)}")
         fields["name"] = name
-    _read_keys(doc, _TOP_KEYS, "", fields)
-    raw = {}
+    raw = {"": _read_keys(doc, _TOP_KEYS, "", fields)}
     for table_name, specs in _TABLES.items():
         table = _table(doc, table_name)
-        _check_keys(table, tuple(s.key for s in specs), f"{table_name}.", f"in [{table_name}]")
+        _check_keys(
+            table, tuple(s.key for s in specs), f"{table_name}.", f"in [{table_name}]", specs
+        )
         raw[table_name] = _read_keys(table, specs, f"{table_name}.", fields)
     segments = _segments(doc)
-    _cross_checks(raw)
+    _cross_checks(raw, fields)
     return TailDesign(segments=tuple(segments), **fields)
 
 
@@ -570,9 +720,12 @@ def loads_design(data: bytes | str, source: str = "<string>") -> TailDesign:
         if text.startswith("\ufeff"):
             text = text[1:]
         try:
-            doc = tomllib.loads(text)
+            doc = tomllib.loads(text, parse_float=_FileFloat)
         except tomllib.TOMLDecodeError as exc:
-            raise DesignError(f"{source}: not valid TOML: {_one_line(str(exc))}") from None
+            hint = ""
+            if "('segments',) twice" in str(exc):
+                hint = "; write [[segments]] (double brackets) for each segment"
+            raise DesignError(f"{source}: not valid TOML: {_one_line(str(exc))}{hint}") from None
         except RecursionError:
             raise DesignError(f"{source}: not valid TOML: values nested too deeply") from None
         except ValueError:  # int() refuses integers of more than sys.get_int_max_str_digits()
@@ -591,12 +744,14 @@ def loads_design(data: bytes | str, source: str = "<string>") -> TailDesign:
 
 
 # --------------------------------------------------------------------------- dumping
-def _file_value(si: float, scale: str) -> float:
+def _file_value(si: float, scale: str) -> float | Decimal:
     """The file-unit value for ``si``: the shortest decimal that converts back exactly.
 
     Converting SI back to mm or deg adds float noise (``math.degrees(math.radians(120))``
     is ``119.99999999999999``), so the shortest decimal (up to 17 significant digits) that
-    maps back to the same SI value is used, and a dumped file loads back to an equal design.
+    maps back to the same SI value is used.  Some floats are no float's image (about one in
+    eight for either conversion); for them a longer decimal is written, which converts back
+    exactly in decimal arithmetic.  So a dumped file always loads back to an equal design.
     """
     si = float(si)
     if scale == "one" or not math.isfinite(si):
@@ -604,16 +759,27 @@ def _file_value(si: float, scale: str) -> float:
     x = _shift(si, 3) if scale == "milli" else math.degrees(si)
     if not math.isfinite(x):
         return x
-    for digits in range(1, 18):
+    for digits in range(1, _FLOAT_DIGITS + 1):
         candidate = float(f"{x:.{digits}g}")
         if _to_si(candidate, scale) == si:
             return candidate
-    return x
+    if scale == "milli":
+        return Decimal(repr(si)).scaleb(3)
+    for digits in (25, 30, 35):
+        with localcontext() as ctx:
+            ctx.prec = digits
+            candidate = +(Decimal(repr(si)) * 180 / _PI)
+        if _to_si(candidate, scale) == si:
+            return candidate
+    return x  # pragma: no cover - 25 digits always suffice away from exact ties
 
 
-def _fmt_number(value: float | int, integer: bool = False) -> str:
+def _fmt_number(value: float | int | Decimal, integer: bool = False) -> str:
     if integer:
         return str(int(value))
+    if isinstance(value, Decimal):  # a long decimal: plain notation, valid TOML
+        text = format(value, "f")
+        return text if "." in text else text + ".0"
     return repr(float(value))  # repr of a float is valid TOML (1e-05, inf, nan, -0.0)
 
 

@@ -3,13 +3,21 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .design import TailDesign
 from .kinematics import JointAngles
 
-__all__ = ["Tolerances", "Residuals", "StaticEquilibrium"]
+if TYPE_CHECKING:  # pragma: no cover
+    from .feasibility import Infeasibility
+
+__all__ = ["Tolerances", "Residuals", "StaticEquilibrium", "STATUSES"]
+
+#: Every ``StaticEquilibrium.status``: ``"ok"`` exactly when ``success``; the others name
+#: the kind of failure (and the error that :func:`serpentail.require_success` raises).
+STATUSES = ("ok", "infeasible", "not_converged", "singular", "unstable")
 
 
 @dataclass(frozen=True)
@@ -136,6 +144,16 @@ class StaticEquilibrium(JointAngles):
         How tensions were chosen: ``"unique"``, ``"minimum-norm"`` or ``"nnls"``.
     method : str
         The solver that produced it: ``"exact"`` or ``"paper"`` (Sec. 4.2).
+    status : str
+        One of :data:`STATUSES`: ``"ok"`` exactly when ``success``; otherwise
+        ``"infeasible"`` (no configuration meets the commands), ``"not_converged"``,
+        ``"singular"`` or ``"unstable"``.  Left out (``None``), it follows ``success``:
+        ``"ok"`` or ``"not_converged"``.
+    hint : str
+        For a failure, what the user can try ("" on success).
+    infeasibility : Infeasibility or None
+        For ``status == "infeasible"``: the cables that fall short, by how much, and the
+        nearest feasible command (:class:`serpentail.feasibility.Infeasibility`).
     """
 
     design: TailDesign = field(repr=False)
@@ -162,6 +180,20 @@ class StaticEquilibrium(JointAngles):
     message: str
     tension_rule: str = "unique"
     method: str = "exact"
+    status: str | None = None
+    hint: str = ""
+    infeasibility: Infeasibility | None = None
+
+    def __post_init__(self) -> None:
+        # the invariant "success <=> status ok", whatever built or replaced the result
+        status = self.status
+        if status is None or (status == "ok" and not self.success):
+            status = "ok" if self.success else "not_converged"
+        if status not in STATUSES:
+            raise ValueError(f"status = {status!r}: must be one of {', '.join(STATUSES)}")
+        if self.success and status != "ok":
+            raise ValueError(f"a successful result cannot have status {status!r}")
+        object.__setattr__(self, "status", status)
 
     @property
     def at_limit(self) -> np.ndarray:
@@ -184,6 +216,7 @@ class StaticEquilibrium(JointAngles):
         return {
             "design": self.design.name,
             "success": bool(self.success),
+            "status": self.status,
             "stable": bool(self.stable),
             "message": self.message,
             "beta_deg": [float(v) for v in self.beta_deg],

@@ -210,7 +210,7 @@ class InfeasibleCommandError(CommandError):
             "shortfall_mm": dict(zip(self.cables, self.shortfall_mm, strict=True)),
             "nearest_feasible_lengths_mm": None
             if nearest is None
-            else [float(v) * 1e3 for v in nearest],
+            else [round(float(v) * 1e3, 6) for v in nearest],
         }
         if self.residuals is not None:
             out["residuals"] = self.residuals

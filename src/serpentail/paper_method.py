@@ -19,6 +19,7 @@ reproduction report for where and why it differs from the exact statics.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 from scipy.optimize import nnls, root
@@ -265,20 +266,19 @@ def solve_statics_paper(
         method="paper",
     )
     if not converged:
-        from dataclasses import replace
-
         result = replace(
             result,
             success=False,
             message=f"root solve did not converge ({root_message}); " + result.message,
+            hint="try other enforced cables (cables=...) or method='exact'",
         )
     elif not result.success:
-        from dataclasses import replace
-
         result = replace(
             result,
             message=f"{note}: the paper's solution is not an equilibrium of the unilateral "
             f"model: {result.message}",
+            hint="the paper's procedure enforces two lengths per segment and cannot "
+            "represent slack cables; method='exact' gives the physical equilibrium",
         )
     return result
 

@@ -4,6 +4,10 @@ The equilibrium is found as a local minimum of the potential ``V(q)`` (gravity p
 springs) subject to ``L_c(q) <= L_cmd,c`` for every cable and ``|q_m| <= limit`` for every
 joint (MODEL_NOTES, "Identities worth testing").  Steps:
 
+0. feasibility (:mod:`serpentail.feasibility`): commands that no configuration within the
+   joint limits can meet are reported at once, with the cables involved, their shortfall
+   and the nearest feasible command, instead of being searched for until the iteration
+   limits (free when the start already meets the commands);
 1. a start: the previous result (warm start) or the uniform-bend configuration that
    meets the commands (the paper's own initial guess);
 2. SLSQP with exact gradients, to locate the active set (taut cables, joints on stops);
@@ -14,6 +18,13 @@ joint (MODEL_NOTES, "Identities worth testing").  Steps:
 
 Every result is then checked against its own equilibrium (through the independent
 force recursion of :mod:`serpentail.loads`) and complementarity conditions.
+
+Failures are returned, not raised: the result has ``success = False`` and a ``status``
+(``"infeasible"``, ``"not_converged"``, ``"singular"`` or ``"unstable"``) with a one-line
+``message`` that gives the residuals, the iteration count and a hint.
+:func:`require_success` turns them into the matching exception of
+:mod:`serpentail.errors`.  Only malformed input (a wrong number of lengths, a bad
+``initial``) raises :class:`~serpentail.errors.CommandError` directly.
 """
 
 from __future__ import annotations
@@ -24,11 +35,19 @@ import warnings
 import numpy as np
 from scipy.optimize import minimize
 
-from .active_set import ACTIVE_LENGTH_M, Candidate, active_set_guesses, solve_active_set
+from .active_set import Candidate, active_set_guesses, solve_active_set
 from .cables import check_cable_lengths
 from .design import TailDesign
 from .equilibrium import Residuals, StaticEquilibrium, Tolerances
-from .errors import CommandError, SolverError
+from .errors import (
+    CommandError,
+    ConvergenceError,
+    InfeasibleCommandError,
+    SingularSystemError,
+    SolverError,
+    UnstableEquilibriumError,
+)
+from .feasibility import FEASIBILITY_TOL_M, check_feasibility, describe, least_violation
 from .kinematic_model import solve_kinematic
 from .kkt import constraint_normals, multipliers
 from .potential import Evaluation, evaluate
@@ -36,14 +55,42 @@ from .verification import verify
 
 __all__ = ["Tolerances", "Residuals", "StaticEquilibrium", "solve_statics", "require_success"]
 
+#: What the user can try, per failure status.
+HINTS = {
+    "not_converged": (
+        "approach the command in smaller steps, warm-starting each solve from the previous "
+        "result (solve_statics(..., initial=previous)), or loosen the Tolerances"
+    ),
+    "singular": (
+        "check the design for extreme values (stiffness, masses, geometry) and the "
+        "command for a degenerate configuration; a slightly different command usually "
+        "avoids it"
+    ),
+    "neutral": (
+        "the tail has (almost) no stiffness along some direction: stiffer springs, gravity "
+        "or a taut cable make the equilibrium isolated; require_stable=False accepts it"
+    ),
+    "unstable": (
+        "accept it with require_stable=False, allow more saddle escapes "
+        "(max_saddle_escapes), or change the command slightly"
+    ),
+}
+
 #: First penalty of the augmented-Lagrangian fallback [N/m]: a cable then acts like a
 #: spring of this stiffness, comparable to the tail's own springs.
 AL_INITIAL_PENALTY_N_PER_M = 1e4
 #: Size of the step off a saddle, along the negative-curvature direction [rad].
 SADDLE_STEP_RAD = 0.05
+#: Iteration limit of one SLSQP descent.  SLSQP only has to hand a point near the active
+#: set to the Newton polish: on the paper's tail it converges in 11 to 27 iterations and on
+#: random tails of up to 32 subsegments almost always in under 200, while a run that
+#: reaches the limit is stalling (about ten line-search evaluations per iteration).
+#: 200 rather than 500 cuts the worst solves by a factor of three without changing
+#: their outcome.
+SLSQP_MAX_ITERATIONS = 200
 
 
-def _slsqp(design, lcmd, q0, maxiter=500):
+def _slsqp(design, lcmd, q0, maxiter=SLSQP_MAX_ITERATIONS):
     lim = design.joint_limit_rad
     cache: dict[bytes, Evaluation] = {}
 
@@ -120,44 +167,12 @@ def _augmented_lagrangian(design, lcmd, q0, max_outer=40):
     return q, nit
 
 
-def _restore_feasibility(design, lcmd, q0, n_starts=8):
-    """A configuration within the limits where no cable is longer than commanded.
-
-    Minimises the squared length excess from ``q0`` and from seeded random starts (the
-    feasible set can be disconnected).  Returns ``(q, worst_excess_m)`` of the best try.
-    """
-    lim = design.joint_limit_rad
-    rng = np.random.default_rng(0)
-
-    def fun(x):
-        ev = evaluate(design, x, order=1)
-        excess = np.maximum(ev.lengths_m - lcmd, 0.0)
-        return 0.5 * np.sum(excess**2), ev.jac.T @ excess
-
-    best_q, best_excess = np.clip(q0, -lim, lim), np.inf
-    starts = [best_q] + [rng.uniform(-lim, lim, len(q0)) for _ in range(n_starts - 1)]
-    for start in starts:
-        res = minimize(
-            fun,
-            start,
-            jac=True,
-            method="L-BFGS-B",
-            bounds=[(-lim, lim)] * len(q0),
-            options={"maxiter": 1000, "gtol": 1e-14, "ftol": 1e-16},
-        )
-        excess = float(np.max(evaluate(design, res.x, order=1).lengths_m - lcmd))
-        if excess < best_excess:
-            best_q, best_excess = res.x, excess
-        if best_excess <= 0:
-            break
-    return best_q, best_excess
-
-
 def _local_solve(design, lcmd, q0, tol, warm: Candidate | None = None):
     """Warm active-set Newton if possible; else a descent phase and the active-set polish.
 
-    The descent phase is SLSQP, and an augmented-Lagrangian search when SLSQP's end point
-    does not lead the polish to a KKT point.
+    The descent phase is SLSQP; when its end point does not lead the polish to a KKT
+    point, SLSQP again from a feasible start (the least-violation configuration, cheap),
+    then a bound-constrained augmented-Lagrangian search.
     """
     if warm is not None:
         cand = solve_active_set(design, lcmd, warm.q, warm.active, warm.stop_sign, tol)
@@ -166,7 +181,7 @@ def _local_solve(design, lcmd, q0, tol, warm: Candidate | None = None):
             return cand, True
     nit = 0
     notes = []
-    for phase in ("SLSQP", "augmented Lagrangian", "feasibility restoration"):
+    for phase in ("SLSQP", "feasibility restoration", "augmented Lagrangian"):
         if phase == "SLSQP":
             res = _slsqp(design, lcmd, q0)
             q, it = np.asarray(res.x, dtype=float), int(res.nit)
@@ -175,8 +190,9 @@ def _local_solve(design, lcmd, q0, tol, warm: Candidate | None = None):
             q, it = _augmented_lagrangian(design, lcmd, q0)
             notes.append("augmented Lagrangian: no KKT point")
         else:
-            q_feasible, excess = _restore_feasibility(design, lcmd, q0)
-            if excess > ACTIVE_LENGTH_M:
+            q_feasible, excess, it_feasible = least_violation(design, lcmd, q0)
+            nit += it_feasible
+            if excess > FEASIBILITY_TOL_M:
                 names = design.cable_names
                 over = evaluate(design, q_feasible, order=1).lengths_m - lcmd
                 worst = int(np.argmax(over))
@@ -185,7 +201,9 @@ def _local_solve(design, lcmd, q0, tol, warm: Candidate | None = None):
                     f"configuration found still has cable {names[worst]} "
                     f"{over[worst] * 1e3:.3g} mm longer than commanded"
                 )
-                break
+                continue
+            if it_feasible == 0:  # the start itself was feasible: SLSQP ran from it already
+                continue
             res = _slsqp(design, lcmd, q_feasible)
             q, it = np.asarray(res.x, dtype=float), int(res.nit)
             notes.append("no KKT point from a restored feasible start")
@@ -242,6 +260,7 @@ def solve_statics(
     tolerances: Tolerances | None = None,
     require_stable: bool = True,
     max_saddle_escapes: int = 4,
+    method: str = "exact",
 ) -> StaticEquilibrium:
     """Stable static equilibrium of the tail for commanded cable lengths.
 
@@ -260,12 +279,30 @@ def solve_statics(
         If True (default), a saddle is never returned as a success: the solver steps
         off it along negative curvature, at most ``max_saddle_escapes`` times.
     max_saddle_escapes : int
+    method : {"exact", "paper"}
+        ``"exact"`` (default): the unilateral statics described above.  ``"paper"``: the
+        paper's own procedure of Sec. 4.2 (two enforced cable lengths per segment, DOF
+        reduction), :func:`serpentail.paper_method.solve_statics_paper`, for comparison;
+        its result is checked the same way, and ``require_stable`` and
+        ``max_saddle_escapes`` do not apply to it.
 
     Returns
     -------
     StaticEquilibrium
         ``success`` is True only if every residual is within tolerance (and the
-        equilibrium is stable when ``require_stable``).  Otherwise ``message`` says why.
+        equilibrium is stable when ``require_stable``).  Otherwise ``status`` names the
+        kind of failure (``"infeasible"``, ``"not_converged"``, ``"singular"``,
+        ``"unstable"``) and ``message`` says why, with the residuals, the iteration count
+        and a hint; :func:`require_success` raises the matching error.  For infeasible
+        commands ``infeasibility`` holds the cables involved, their shortfall and the
+        nearest feasible command (docs/errors.md).
+
+    Raises
+    ------
+    CommandError
+        Only for malformed input: a wrong number of lengths, a length that is not finite
+        and > 0, a bad ``initial`` or ``max_saddle_escapes``.  Failures of the solve are
+        returned, never raised.
 
     Examples
     --------
@@ -275,6 +312,12 @@ def solve_statics(
     >>> eq.success, eq.stable, round(float(eq.tensions_N[0]), 2)
     (True, True, 14.37)
     """
+    if method == "paper":
+        from .paper_method import solve_statics_paper
+
+        return solve_statics_paper(design, lengths_m, initial, tolerances=tolerances)
+    if method != "exact":
+        raise CommandError(f"method = {method!r}: must be 'exact' or 'paper'")
     tol = tolerances or Tolerances()
     lcmd = check_cable_lengths(design, lengths_m)
     warm = None
@@ -286,15 +329,52 @@ def solve_statics(
         q0 = initial.q.copy()
         warm = Candidate(initial.q.copy(), initial.taut.copy(), initial.stop_sign.copy(), 0)
     else:
-        q0 = np.asarray(initial, dtype=float)
+        try:
+            q0 = np.asarray(initial, dtype=float)
+        except (TypeError, ValueError):
+            raise CommandError(
+                f"initial: need {design.n_joints} joint angles in rad or a previous result, "
+                f"got {type(initial).__name__}"
+            ) from None
         if q0.shape != (design.n_joints,) or not np.all(np.isfinite(q0)):
             raise CommandError(
                 f"initial: need {design.n_joints} finite joint angles in rad, got {q0.shape}"
             )
+    if not isinstance(max_saddle_escapes, (int, np.integer)) or max_saddle_escapes < 0:
+        raise CommandError(f"max_saddle_escapes = {max_saddle_escapes!r}: must be an integer >= 0")
+    infeasible = check_feasibility(design, lcmd, q0)
+    if infeasible is not None:
+        return _infeasible_result(design, lcmd, infeasible, tol)
+    try:
+        best, total_nit, escapes = _solve(
+            design, lcmd, q0, warm, tol, require_stable, max_saddle_escapes
+        )
+    except (np.linalg.LinAlgError, FloatingPointError) as exc:
+        # a singular or overflowing computation inside the solver, reported, never raised
+        return _failure_at(
+            design,
+            lcmd,
+            q0,
+            tol,
+            0,
+            "singular",
+            f"singular system: the solve stopped on {type(exc).__name__} ({exc}); the "
+            f"residuals are those of the start",
+        )
+    return _classify(_with_nit(best, total_nit), tol, total_nit, require_stable, escapes)
+
+
+def _solve(design, lcmd, q0, warm, tol, require_stable, max_saddle_escapes):
+    """The descent, polish and saddle-escape loop.
+
+    Returns ``(best result, iterations, saddle escapes tried)``.
+    """
     total_nit = 0
     best: StaticEquilibrium | None = None
     start, warm_cand = q0, warm
+    escapes = 0
     for attempt in range(max_saddle_escapes + 1):
+        escapes = attempt
         found = []
         starts = [(start, warm_cand)] if attempt == 0 else start
         for q_start, w in starts:
@@ -302,12 +382,12 @@ def solve_statics(
             total_nit += cand.nit
             result, direction = _build(design, lcmd, cand, tol, total_nit, cand.note or "converged")
             if not ok:
-                result = _failed(result, tol, f"no equilibrium found ({cand.note})")
+                result = dataclasses.replace(result, success=False, message=cand.note)
             found.append((result, direction))
         good = [f for f in found if f[0].success]
         if not good:
             if best is None:  # keep a verified saddle over an unverified point
-                best = min((f[0] for f in found), key=lambda r: r.residuals.equilibrium_Nm)
+                best = min((f[0] for f in found), key=lambda r: _nan_last(r.residuals))
             break
         stable = [f for f in good if f[0].stable]
         if stable or not require_stable:
@@ -316,26 +396,168 @@ def solve_statics(
             break
         saddle, direction = min(good, key=lambda f: f[0].energy_J)
         best = saddle
+        if not np.all(np.isfinite(direction)) or not np.any(direction):
+            break
         step = SADDLE_STEP_RAD * direction / max(np.max(np.abs(direction)), 1e-300)
         start = [(saddle.q + step, None), (saddle.q - step, None)]
-    if require_stable and best.success and not best.stable:
-        best = _failed(
+    return best, total_nit, escapes
+
+
+def _nan_last(residuals: Residuals) -> float:
+    """Sort key: the equilibrium residual, with non-finite residuals last."""
+    value = residuals.equilibrium_Nm
+    return value if np.isfinite(value) else np.inf
+
+
+def _finite(result: StaticEquilibrium) -> bool:
+    """Every number the result's verdict rests on is finite."""
+    r = result.residuals
+    numbers = [result.energy_J, *r.to_dict().values()]
+    return bool(
+        np.all(np.isfinite(result.q))
+        and np.all(np.isfinite(result.tensions_N))
+        and np.all(np.isfinite(numbers))
+        and not np.isnan(result.stability_margin)
+    )
+
+
+def _classify(
+    best: StaticEquilibrium, tol: Tolerances, nit: int, require_stable: bool, escapes: int
+) -> StaticEquilibrium:
+    """Give the solver's best result its status, and a failure its message and hint."""
+    if not _finite(best):
+        return _with_status(
             best,
-            tol,
-            f"only an unstable equilibrium was found (stability margin "
-            f"{best.stability_margin:.3g} N m/rad^2) after {max_saddle_escapes} escapes",
+            "singular",
+            f"singular system: non-finite numbers at the last point after {nit} iterations "
+            f"({best.message})",
         )
-    return best
+    if best.success and (best.stable or not require_stable):
+        return best
+    if best.success:  # verified, but not stable while a stable equilibrium was asked for
+        margin = best.stability_margin
+        if abs(margin) <= tol.stability:
+            return _with_status(
+                best,
+                "singular",
+                f"singular system: the equilibrium found is not isolated (its reduced Hessian "
+                f"is singular: stability margin {margin:.3g} N m/rad^2, within "
+                f"+-{tol.stability:.1g}) after {nit} iterations",
+                hint_key="neutral",
+            )
+        return _with_status(
+            best,
+            "unstable",
+            f"only an unstable equilibrium was found (stability margin {margin:.3g} N m/rad^2) "
+            f"after {escapes} saddle escape{'' if escapes == 1 else 's'} and {nit} iterations; "
+            f"residuals within tolerance",
+        )
+    failures = best.residuals.failures(tol)
+    detail = "; ".join(failures) if failures else "no residual exceeds its tolerance"
+    phases = f" (solver phases: {best.message})" if best.message and best.message != detail else ""
+    return _with_status(
+        best, "not_converged", f"no verified equilibrium after {nit} iterations: {detail}{phases}"
+    )
 
 
-def _failed(result: StaticEquilibrium, tol: Tolerances, why: str) -> StaticEquilibrium:
-    failures = result.residuals.failures(tol)
-    detail = f"{why}; " + "; ".join(failures) if failures else why
-    return dataclasses.replace(result, success=False, message=detail)
+def _with_status(
+    result: StaticEquilibrium, status: str, message: str, hint_key: str | None = None
+) -> StaticEquilibrium:
+    """A failed copy of ``result`` with ``status``, its message and the hint."""
+    hint = HINTS[hint_key or status]
+    return dataclasses.replace(
+        result, success=False, status=status, message=f"{message}; try: {hint}", hint=hint
+    )
+
+
+def _with_nit(result: StaticEquilibrium, nit: int) -> StaticEquilibrium:
+    """``result`` reporting ``nit`` iterations (the whole solve, not its last phase)."""
+    return result if result.nit == nit else dataclasses.replace(result, nit=nit)
+
+
+def _failure_at(design, lcmd, q, tol, nit, status, message) -> StaticEquilibrium:
+    """A failed result at configuration ``q`` (no cable taut, no stop), for ``status``."""
+    lim = design.joint_limit_rad
+    q = np.clip(np.where(np.isfinite(q), q, 0.0), -lim, lim)
+    zero_c = np.zeros(design.n_cables)
+    zero_j = np.zeros(design.n_joints)
+    with np.errstate(all="ignore"):
+        result, _ = verify(
+            design,
+            lcmd,
+            q,
+            evaluate(design, q),
+            zero_c,
+            np.zeros(design.n_cables, dtype=bool),
+            np.zeros(design.n_joints, dtype=int),
+            zero_j,
+            tol,
+            nit=nit,
+            note=message,
+        )
+    if status in HINTS:
+        return _with_status(result, status, message)
+    return dataclasses.replace(result, success=False, status=status, message=message)
+
+
+def _infeasible_result(design, lcmd, info, tol) -> StaticEquilibrium:
+    """The result for commands that no configuration meets: the least-violation point."""
+    message, hint = describe(design, lcmd, info)
+    result = _failure_at(design, lcmd, info.q, tol, info.nit, "infeasible", message)
+    return dataclasses.replace(result, hint=hint, infeasibility=info)
 
 
 def require_success(result: StaticEquilibrium) -> StaticEquilibrium:
-    """Return ``result`` if it succeeded, else raise :class:`SolverError` with its message."""
-    if not result.success:
-        raise SolverError(result.message)
-    return result
+    """Return ``result`` if it succeeded, else raise the error that matches its status.
+
+    Raises
+    ------
+    InfeasibleCommandError
+        ``status == "infeasible"`` (a :class:`~serpentail.errors.CommandError`), with the
+        cables involved, their shortfall [mm] and the nearest feasible command [m].
+    ConvergenceError, SingularSystemError, UnstableEquilibriumError
+        ``"not_converged"``, ``"singular"``, ``"unstable"``; each a
+        :class:`~serpentail.errors.SolverError` with the residuals, the iteration count,
+        a hint and the result itself.
+
+    Examples
+    --------
+    >>> import serpentail as st
+    >>> d = st.TailDesign.paper()
+    >>> eq = st.solve_statics(d, [0.18, 0.24, 0.24, 0.42, 0.48, 0.48])
+    >>> eq.status
+    'infeasible'
+    >>> try:
+    ...     st.require_success(eq)
+    ... except st.InfeasibleCommandError as exc:
+    ...     print(exc.cables)
+    ('1-1', '1-2', '1-3', '2-1')
+    """
+    if result.success:
+        return result
+    common = {
+        "hint": result.hint,
+        "residuals": result.residuals.to_dict(),
+        "iterations": int(result.nit),
+        "result": result,
+    }
+    if result.status == "infeasible":
+        info = result.infeasibility
+        names = result.design.cable_names
+        cables = info.cables if info is not None else ()
+        shortfall = tuple(info.shortfall_m[names.index(n)] * 1e3 for n in cables) if info else ()
+        raise InfeasibleCommandError(
+            result.message,
+            cables=cables,
+            shortfall_mm=shortfall,
+            nearest_feasible_lengths_m=None if info is None else info.nearest_feasible_lengths_m,
+            **common,
+        )
+    if result.status == "unstable":
+        raise UnstableEquilibriumError(
+            result.message, stability_margin=result.stability_margin, **common
+        )
+    cls = {"singular": SingularSystemError, "not_converged": ConvergenceError}.get(
+        result.status, SolverError
+    )
+    raise cls(result.message, **common)
