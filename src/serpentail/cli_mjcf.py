@@ -7,8 +7,6 @@ upper length limits of the cable tendons.  Writing the XML needs no MuJoCo.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 
 from .cli import (
@@ -19,6 +17,7 @@ from .cli import (
     lengths_from_args,
 )
 from .errors import CommandError
+from .fileio import write_atomic
 
 NAME = "export-mjcf"
 HELP = "write the tail as a MuJoCo MJCF model (cable commands become tendon length limits)"
@@ -51,18 +50,6 @@ def add_arguments(parser) -> None:
     )
 
 
-def _write_atomically(path: Path, text: str) -> None:
-    directory = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def run(args) -> int:
     """Build the MJCF of the chosen design and command and write it to ``--output``."""
     from .mujoco.mjcf import SimulationOptions, to_mjcf
@@ -85,7 +72,7 @@ def run(args) -> int:
     if not path.parent.exists():
         raise CommandError(f"--output {args.output}: directory {path.parent} does not exist")
     try:
-        _write_atomically(path, xml)
+        write_atomic(path, xml)
     except OSError as exc:
         raise CommandError(f"--output {args.output}: cannot write ({exc.strerror})") from None
     lengths_mm = ", ".join(

@@ -119,7 +119,6 @@ import difflib
 import errno
 import math
 import os
-import secrets
 import sys
 import tomllib
 from collections.abc import Mapping
@@ -140,6 +139,7 @@ from .design import (
     duplicate_angle,
 )
 from .errors import DesignError
+from .fileio import write_atomic
 
 __all__ = ["load_design", "loads_design", "dump_design"]
 
@@ -846,39 +846,5 @@ def dump_design(design: TailDesign, path: str | os.PathLike | None = None) -> st
             lines.append(_key_line(_SEGMENT_KEYS[3], seg.disk_mass_kg))
     text = "\n".join(lines) + "\n"
     if path is not None:
-        _write_atomic(Path(os.path.realpath(os.fspath(path))), text.encode("utf-8"))
+        write_atomic(Path(os.path.realpath(os.fspath(path))), text.encode("utf-8"))
     return text
-
-
-def _write_atomic(target: Path, data: bytes) -> None:
-    """Write ``data`` to ``target`` via a temporary sibling file and :func:`os.replace`."""
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
-    for _ in range(100):
-        tmp = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
-        try:
-            fd = os.open(tmp, flags, 0o666)  # the umask applies, as for an ordinary file
-        except FileExistsError:
-            continue
-        break
-    else:  # pragma: no cover - 100 collisions of 48 random bits
-        raise FileExistsError(errno.EEXIST, "cannot create a temporary file", str(target))
-    try:
-        try:
-            if target.exists():
-                os.chmod(tmp, target.stat().st_mode & 0o7777)
-        except OSError:
-            pass
-        with os.fdopen(fd, "wb") as fh:
-            fd = -1
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        if fd >= 0:
-            os.close(fd)
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise

@@ -25,8 +25,6 @@ written atomically, so an interrupted run never leaves a half-written file.
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import os
 import shlex
@@ -41,6 +39,7 @@ import numpy as np
 from . import __version__
 from .equilibrium import StaticEquilibrium, Tolerances
 from .errors import CommandError
+from .fileio import csv_text
 from .plotting import (
     figure_configurations,
     figure_family,
@@ -187,14 +186,6 @@ def tension_rows(
             row["paper_max_abs_gamma_deg"] = float(np.max(np.abs(paper.gamma_deg[k])))
         rows.append(row)
     return rows
-
-
-def _csv_text(rows: list[dict]) -> str:
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    return buf.getvalue()
 
 
 # ---------------------------------------------------------------------- figures
@@ -640,7 +631,7 @@ def reproduce(
         fig, rows = spec.build(exact, paper)
         paths = save_figure(fig, out / spec.stem, formats=("png", "svg"), dpi=PNG_DPI)
         data = out / f"{spec.stem}.csv"
-        write_text_atomic(data, _csv_text(rows))
+        write_text_atomic(data, csv_text(rows))
         paths.append(data)
         written.append((spec, paths))
         files += paths

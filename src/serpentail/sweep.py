@@ -11,8 +11,6 @@ The paper's studies of its Section 5 are presets of this one mechanism
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import math
 import os
@@ -27,6 +25,7 @@ import numpy as np
 from .design import TailDesign
 from .equilibrium import StaticEquilibrium, Tolerances
 from .errors import CommandError
+from .fileio import csv_text, write_atomic
 from .kinematics import split_angles
 
 __all__ = ["SweepResult", "sweep", "METHODS", "PLANAR_TOL_DEG"]
@@ -169,12 +168,7 @@ class SweepResult:
 
     def to_csv(self, path: str | os.PathLike | None = None) -> str:
         """CSV text of :meth:`rows`; written to ``path`` (atomically) when given."""
-        rows = self.rows()
-        buf = io.StringIO()
-        writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
-        writer.writeheader()
-        writer.writerows(rows)
-        text = buf.getvalue()
+        text = csv_text(self.rows())
         if path is not None:
             write_text_atomic(path, text)
         return text
@@ -195,16 +189,10 @@ class SweepResult:
 
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder."""
+    """Write ``text`` to ``path`` atomically, creating its folder if needed."""
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = target.with_name(f".{target.name}.tmp{os.getpid()}")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, target)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    write_atomic(target, text)
 
 
 class _Progress:
