@@ -16,7 +16,7 @@ import math
 import os
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,6 +27,7 @@ from .equilibrium import StaticEquilibrium, Tolerances
 from .errors import CommandError
 from .fileio import csv_text, write_atomic
 from .kinematics import split_angles
+from .statics import solve_statics
 
 __all__ = ["SweepResult", "sweep", "METHODS", "PLANAR_TOL_DEG"]
 
@@ -36,18 +37,6 @@ METHODS = ("exact", "paper")
 PLANAR_TOL_DEG = 1e-6
 #: Sweeps with at least this many steps show a progress bar (on a terminal).
 PROGRESS_MIN_STEPS = 20
-
-
-def _solver(method: str) -> Callable[..., StaticEquilibrium]:
-    if method == "exact":
-        from .statics import solve_statics
-
-        return solve_statics
-    if method == "paper":
-        from .paper_method import solve_statics_paper
-
-        return solve_statics_paper
-    raise CommandError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
 
 
 @dataclass(frozen=True)
@@ -271,7 +260,8 @@ def sweep(
     >>> bool(res.success.all()), res.tension("1-1").round(1).tolist()
     (True, [14.4, 16.7, 15.1, 12.0])
     """
-    solve = _solver(method)
+    if method not in METHODS:  # before any step is solved
+        raise CommandError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
     lengths = np.asarray(lengths_m, dtype=float)
     if isinstance(designs, TailDesign):
         n_steps = 1 if lengths.ndim == 1 else lengths.shape[0]
@@ -309,12 +299,12 @@ def sweep(
         d, lc = design_list[k], lengths[k]
         res = None
         if continuation and previous is not None and previous.success:
-            res = solve(d, lc, initial=previous, tolerances=tolerances)
+            res = solve_statics(d, lc, previous, tolerances=tolerances, method=method)
             warm_used[k] = res.success
             if not res.success:
                 res = None
         if res is None:
-            res = solve(d, lc, tolerances=tolerances)
+            res = solve_statics(d, lc, tolerances=tolerances, method=method)
         results.append(res)
         previous = res
         bar.update(k + 1)
