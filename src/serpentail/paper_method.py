@@ -47,6 +47,16 @@ def _sorted_cables(design: TailDesign, j: int) -> tuple[np.ndarray, np.ndarray]:
     return idx[order], ang[order]
 
 
+def _bracket(sorted_angles: np.ndarray, psi: float) -> tuple[int, int]:
+    """Neighbouring cables ``(a, b)`` whose angles bracket ``psi``: ``[ang[a], ang[b])``.
+
+    ``sorted_angles`` in ``[0, 2 pi)``, ascending; the bracket wraps past ``2 pi``.
+    """
+    n = len(sorted_angles)
+    a = int(np.searchsorted(sorted_angles, np.mod(psi, 2 * np.pi), side="right") - 1) % n
+    return a, (a + 1) % n
+
+
 def _check_spacing(design: TailDesign) -> None:
     for j in range(design.n_segments):
         _, ang = _sorted_cables(design, j)
@@ -83,10 +93,7 @@ def pull_to_tensions(design: TailDesign, w: np.ndarray) -> tuple[np.ndarray, np.
     for j in range(design.n_segments):
         idx, ang = _sorted_cables(design, j)
         wj = w[j]
-        psi = np.mod(np.arctan2(wj[1], wj[0]), 2 * np.pi)
-        # the bracket [ang[a], ang[b]) that contains psi (wrapping past 2 pi)
-        a = int(np.searchsorted(ang, psi, side="right") - 1) % len(ang)
-        b = (a + 1) % len(ang)
+        a, b = _bracket(ang, np.arctan2(wj[1], wj[0]))
         u = np.array([[np.cos(ang[a]), np.cos(ang[b])], [np.sin(ang[a]), np.sin(ang[b])]])
         inv = np.linalg.inv(u)
         t = inv @ wj
@@ -120,9 +127,8 @@ def enforced_cables(design: TailDesign, lengths_m) -> list[tuple[int, int]]:
         # bending direction of the segment's tip in its base disk plane: +beta bends
         # toward +x, +gamma toward -y
         bend = np.array([np.sin(b) * np.cos(g), -np.sin(g)])
-        psi = 0.0 if np.hypot(*bend) < 1e-12 else np.mod(np.arctan2(bend[1], bend[0]), 2 * np.pi)
-        a = int(np.searchsorted(ang, psi + 1e-12, side="right") - 1) % len(ang)
-        c = (a + 1) % len(ang)
+        psi = 0.0 if np.hypot(*bend) < 1e-12 else np.arctan2(bend[1], bend[0])
+        a, c = _bracket(ang, psi + 1e-12)  # a direction on a cable takes that cable
         first = int(np.flatnonzero(design.arrays.cable_segment == j)[0])
         pairs.append((int(idx[a] - first + 1), int(idx[c] - first + 1)))
     return pairs
