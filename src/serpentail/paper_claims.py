@@ -274,16 +274,15 @@ def _antagonistic(ex) -> list[Claim]:
     ]
 
 
-def _family_claims(ex, name, where) -> tuple[np.ndarray, np.ndarray]:
-    r = ex[name]
-    straightness = np.degrees(np.sqrt(np.mean(r.q**2, axis=1)))
-    return r.values, straightness
+def _rms_joint_angle_deg(r: SweepResult) -> np.ndarray:
+    """(S,) root-mean-square joint angle of each step [deg]: 0 for a straight tail."""
+    return np.degrees(np.sqrt(np.mean(r.q**2, axis=1)))
 
 
 def _stiffness(ex) -> list[Claim]:
     out = []
     for name, seg in (("stiffness-1", 1), ("stiffness-2", 2)):
-        vals, rms = _family_claims(ex, name, "5.2")
+        vals, rms = ex[name].values, _rms_joint_angle_deg(ex[name])
         gains = -np.diff(rms)
         out.append(
             _claim(
@@ -328,27 +327,8 @@ def _added_moment_g_mm(r: SweepResult) -> np.ndarray:
     """(S,) moment of the added masses about the base in the straight tail [g mm]."""
     d0 = r.results[0].design
     z = forward_kinematics(d0, np.zeros(d0.n_joints)).disk_center_m[:, 2] * 1e3
-    out = []
-    for res in r.results:
-        d = res.design
-        whole = np.array(
-            [
-                (d.disk_mass_kg if s.disk_mass_kg is None else s.disk_mass_kg)
-                for s in d.segments
-                for _ in range(s.subsegments)
-            ]
-        )
-        whole0 = np.array(
-            [
-                (d0.disk_mass_kg if s.disk_mass_kg is None else s.disk_mass_kg)
-                for s in d0.segments
-                for _ in range(s.subsegments)
-            ]
-        )
-        added = (whole - whole0) * 1e3
-        added[-1] = (d.tip_disk_mass_kg - d0.tip_disk_mass_kg) * 1e3
-        out.append(float(np.sum(added * z)))
-    return np.array(out)
+    added_g = [(res.design.arrays.disk_mass_kg - d0.arrays.disk_mass_kg) * 1e3 for res in r.results]
+    return np.array([float(np.sum(a * z)) for a in added_g])
 
 
 def _mass(ex, paper) -> list[Claim]:
