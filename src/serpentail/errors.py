@@ -89,7 +89,24 @@ class CommandError(SerpentailError, ValueError):
     kind = "command"
 
 
-class SolverError(SerpentailError, RuntimeError):
+class _SolveFacts:
+    """The facts of a solve behind an error: residuals, iterations and the result."""
+
+    def _keep_facts(self, residuals, iterations, result) -> None:
+        self.residuals = dict(residuals) if residuals is not None else None
+        self.iterations = iterations
+        self.result = result
+
+    def _facts(self) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        if self.residuals is not None:
+            out["residuals"] = self.residuals
+        if self.iterations is not None:
+            out["iterations"] = int(self.iterations)
+        return out
+
+
+class SolverError(_SolveFacts, SerpentailError, RuntimeError):
     """A solve that could not produce an answer that passes its own checks.
 
     Parameters
@@ -116,17 +133,10 @@ class SolverError(SerpentailError, RuntimeError):
         result: Any = None,
     ) -> None:
         super().__init__(message, hint=hint)
-        self.residuals = dict(residuals) if residuals is not None else None
-        self.iterations = iterations
-        self.result = result
+        self._keep_facts(residuals, iterations, result)
 
     def details(self) -> dict[str, Any]:
-        out: dict[str, Any] = {}
-        if self.residuals is not None:
-            out["residuals"] = self.residuals
-        if self.iterations is not None:
-            out["iterations"] = int(self.iterations)
-        return out
+        return self._facts()
 
 
 class ConvergenceError(SolverError):
@@ -164,7 +174,7 @@ class UnstableEquilibriumError(SolverError):
         return out
 
 
-class InfeasibleCommandError(CommandError):
+class InfeasibleCommandError(_SolveFacts, CommandError):
     """Commanded lengths that no configuration within the joint limits can meet.
 
     Parameters
@@ -199,9 +209,7 @@ class InfeasibleCommandError(CommandError):
         self.cables = tuple(cables)
         self.shortfall_mm = tuple(float(s) for s in shortfall_mm)
         self.nearest_feasible_lengths_m = nearest_feasible_lengths_m
-        self.residuals = dict(residuals) if residuals is not None else None
-        self.iterations = iterations
-        self.result = result
+        self._keep_facts(residuals, iterations, result)
 
     def details(self) -> dict[str, Any]:
         nearest = self.nearest_feasible_lengths_m
@@ -212,11 +220,7 @@ class InfeasibleCommandError(CommandError):
             if nearest is None
             else [round(float(v) * 1e3, 6) for v in nearest],
         }
-        if self.residuals is not None:
-            out["residuals"] = self.residuals
-        if self.iterations is not None:
-            out["iterations"] = int(self.iterations)
-        return out
+        return out | self._facts()
 
 
 #: Every ``kind``, mapped to its class (the ``status`` values of a failed solve are among them).
