@@ -167,3 +167,18 @@ def test_a_paper_solution_that_is_not_physical_is_a_documented_failure(paper):
     assert not res.success and res.status != "ok" and "method='exact'" in res.hint
     with pytest.raises(st.SolverError):
         st.require_success(res)
+
+
+@pytest.mark.parametrize("beta", [5.0, 15.0, 20.0, 30.0])
+def test_default_pairs_follow_the_documented_tie_rule(paper, beta):
+    """A bend exactly toward a cable takes that cable and its counter-clockwise neighbour.
+
+    Parallel bending points segment 1 at cable 1-1 (0 deg) -> 1-1 & 1-2, and leaves segment
+    2 bending toward +x, between 2-2 (300 deg) and 2-3 (60 deg); antagonistic bending
+    points segment 2 at 2-1 (180 deg) -> 2-1 & 2-2.  Round-off in the kinematic solve
+    must not flip the choice to the clockwise pair.
+    """
+    parallel = st.cable_lengths(paper, st.uniform_bend(paper, [beta, beta], [0, 0]))
+    antagonistic = st.cable_lengths(paper, st.uniform_bend(paper, [beta, -beta], [0, 0]))
+    assert enforced_cables(paper, parallel) == [(1, 2), (2, 3)]
+    assert enforced_cables(paper, antagonistic) == [(1, 2), (1, 2)]
