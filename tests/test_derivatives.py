@@ -78,7 +78,8 @@ def test_cable_jacobian(configs):
         jac = cable_jacobian(d, q)
         assert jac.shape == (d.n_cables, d.n_joints)
         assert_close_to_fd(jac, fd(lambda x: cable_lengths(d, x), q))
-        np.testing.assert_array_equal(evaluate(d, q, order=1).jac, jac)
+        # the compiled kernel and the numpy reference, two implementations
+        np.testing.assert_allclose(evaluate(d, q, order=1).jac, jac, rtol=0, atol=1e-15)
 
 
 def test_cable_jacobian_is_zero_beyond_the_cable_end(any_design, rng, random_q):

@@ -10,9 +10,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cables import cable_pieces
 from .design import TailDesign
 from .gravity import gravity_energy
+from .kernels import kernel_params
+from .kernels.energy import evaluate_kernel, lagrangian_hessian_kernel
 from .kinematics import forward_kinematics
 from .springs import spring_energy
 
@@ -42,12 +43,9 @@ class Evaluation:
 
     def lagrangian_hessian(self, tensions_N: np.ndarray) -> np.ndarray:
         """``d2V/dq2 + sum_c T_c d2L_c/dq2``, shape (2N, 2N)."""
-        blocks = np.einsum("c,cnij->nij", tensions_N, self.cable_hess_blocks)
-        out = self.hess.copy()
-        n = blocks.shape[0]
-        for i in range(n):
-            out[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] += blocks[i]
-        return out
+        return lagrangian_hessian_kernel(
+            self.hess, self.cable_hess_blocks, np.asarray(tensions_N, dtype=float)
+        )
 
 
 def potential_energy(design: TailDesign, q: np.ndarray) -> np.ndarray:
@@ -57,15 +55,17 @@ def potential_energy(design: TailDesign, q: np.ndarray) -> np.ndarray:
 
 
 def evaluate(design: TailDesign, q: np.ndarray, order: int = 2) -> Evaluation:
-    """Energy, cable lengths and exact derivatives at one configuration ``q`` (2N,)."""
-    q = np.asarray(q, dtype=float)
-    pose = forward_kinematics(design, q)
-    order_g = gravity_energy(design, pose, order=order)
-    order_s = spring_energy(design, q, order=order)
-    pieces = cable_pieces(design, q, order=order)
-    energy = float(order_g[0] + order_s[0])
-    grad = order_g[1] + order_s[1]
-    hess = order_g[2] + np.diag(order_s[2]) if order >= 2 else None
-    lengths = pieces.length_m.sum(axis=-1)
-    jac = pieces.grad_m.reshape(pieces.grad_m.shape[0], -1)
-    return Evaluation(energy, grad, hess, lengths, jac, pieces.hess_m)
+    """Energy, cable lengths and exact derivatives at one configuration ``q`` (2N,).
+
+    Computed by the compiled kernel :func:`serpentail.kernels.energy.evaluate_kernel`
+    (the closed forms of :mod:`serpentail.gravity`, :mod:`serpentail.springs` and
+    :mod:`serpentail.cables`, which are the batched numpy references it is tested
+    against).  ``hess`` and ``cable_hess_blocks`` are None for ``order`` < 2.
+    """
+    q = np.ascontiguousarray(q, dtype=float)
+    if q.shape != (design.n_joints,):
+        raise ValueError(f"q must have {design.n_joints} joint angles, got shape {q.shape}")
+    energy, grad, hess, lengths, jac, blocks = evaluate_kernel(q, kernel_params(design), order)
+    if order < 2:
+        hess = blocks = None
+    return Evaluation(float(energy), grad, hess, lengths, jac, blocks)

@@ -23,7 +23,7 @@ __all__ = ["spring_lengths", "spring_energy", "spring_anchor_positions"]
 _AXES = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])  # beta: y, gamma: x
 
 
-def _coefficients(design: TailDesign) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def spring_coefficients(design: TailDesign) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``c0, P, Q``, each ``(2, 2)`` indexed ``[joint type h, spring n]`` [m^2]."""
     arr = design.arrays
     u, v = arr.spring_parent_anchor_m, arr.spring_child_anchor_m  # (2, 2, 3)
@@ -53,7 +53,7 @@ def spring_lengths(design: TailDesign, q: np.ndarray, order: int = 0):
         springs [m, m/rad, m/rad^2].
     """
     q = np.asarray(q, dtype=float)
-    c0, p, qq = _coefficients(design)
+    c0, p, qq = spring_coefficients(design)
     n_joint = q.shape[-1]
     kind = np.arange(n_joint) % 2  # 0 beta, 1 gamma
     c0, p, qq = c0[kind], p[kind], qq[kind]  # (2N, 2)
