@@ -9,13 +9,25 @@ at an upper stop and ``-1`` at a lower one.
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import null_space
-from scipy.optimize import nnls
 
-__all__ = ["constraint_normals", "multipliers", "reduced_hessian_margin"]
+from .kernels.linalg import (
+    RULE_MINIMUM_NORM,
+    RULE_NNLS,
+    multipliers_kernel,
+    reduced_hessian_margin_kernel,
+)
 
-#: Relative singular-value cutoff used to decide that constraint normals are dependent.
-RANK_RTOL = 1e-10
+__all__ = [
+    "TENSION_RULES",
+    "constraint_normals",
+    "multipliers",
+    "reduced_hessian_margin",
+]
+
+#: Name of each tension rule code of :func:`serpentail.kernels.linalg.multipliers_kernel`.
+TENSION_RULES = ("unique", "minimum-norm", "nnls")
+assert TENSION_RULES.index("minimum-norm") == RULE_MINIMUM_NORM
+assert TENSION_RULES.index("nnls") == RULE_NNLS
 
 
 def constraint_normals(
@@ -51,15 +63,10 @@ def multipliers(grad: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, str]
     rule : str
         ``"unique"``, ``"minimum-norm"`` or ``"nnls"``.
     """
-    if normals.shape[0] == 0:
-        return np.zeros(0), "unique"
-    a = normals.T
-    lam, _, rank, sv = np.linalg.lstsq(a, -grad, rcond=RANK_RTOL)
-    dependent = rank < normals.shape[0]
-    if np.all(lam >= -1e-12 * max(1.0, float(np.max(np.abs(lam))))):
-        return np.maximum(lam, 0.0), "minimum-norm" if dependent else "unique"
-    lam_nn, _ = nnls(a, -grad, maxiter=50 * a.shape[1])
-    return lam_nn, "nnls"
+    lam, code = multipliers_kernel(
+        np.ascontiguousarray(grad, dtype=float), np.ascontiguousarray(normals, dtype=float)
+    )
+    return lam, TENSION_RULES[code]
 
 
 def reduced_hessian_margin(
@@ -79,14 +86,8 @@ def reduced_hessian_margin(
     direction : ndarray (n,)
         Unit eigenvector of the smallest eigenvalue, in joint space (zeros if none).
     """
-    n = hess.shape[0]
-    if strong_normals.shape[0]:
-        z = null_space(strong_normals, rcond=RANK_RTOL)
-    else:
-        z = np.eye(n)
-    if z.shape[1] == 0:
-        return float("inf"), np.zeros(n)
-    reduced = z.T @ hess @ z
-    reduced = 0.5 * (reduced + reduced.T)
-    w, v = np.linalg.eigh(reduced)
-    return float(w[0]), z @ v[:, 0]
+    margin, direction = reduced_hessian_margin_kernel(
+        np.ascontiguousarray(hess, dtype=float),
+        np.ascontiguousarray(strong_normals, dtype=float).reshape(-1, hess.shape[0]),
+    )
+    return float(margin), direction

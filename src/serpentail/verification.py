@@ -1,7 +1,8 @@
 """The self-check that every returned equilibrium passes, whatever solver produced it.
 
 Given joint angles, tensions, the taut set and the stops, :func:`verify` recomputes the
-joint moments with the independent tip-to-base force recursion (:mod:`serpentail.loads`),
+joint moments with the independent tip-to-base force recursion (the compiled
+:func:`serpentail.kernels.loads.loads_kernel`, tested against :mod:`serpentail.loads`),
 the complementarity conditions and the reduced-Hessian stability test, and packs them
 into a :class:`~serpentail.equilibrium.StaticEquilibrium`.
 """
@@ -12,12 +13,11 @@ import numpy as np
 
 from .design import TailDesign
 from .equilibrium import Residuals, StaticEquilibrium, Tolerances
-from .gravity import tail_com
-from .kkt import constraint_normals, reduced_hessian_margin
-from .loads import axis_moments, body_loads, mount_wrench
+from .kernels import kernel_params
+from .kernels.check import check_kernel
 from .potential import Evaluation
 
-__all__ = ["verify"]
+__all__ = ["verify", "equilibrium_from_check"]
 
 
 def verify(
@@ -72,52 +72,99 @@ def verify(
         Direction of least curvature on the tangent space of the strongly active
         constraints (for a step off a saddle).
     """
-    normals = constraint_normals(ev.jac, taut, stop_sign)
-    lam = np.concatenate([tensions_N[taut], stop_reactions_Nm[np.flatnonzero(stop_sign)]])
-    strong = lam > tol.strong_multiplier
-    margin, direction = reduced_hessian_margin(ev.lagrangian_hessian(tensions_N), normals[strong])
-    stable = margin > tol.stability
-
-    loads = body_loads(design, q, tensions_N)  # the force view, independent of ev
-    moments = axis_moments(loads)
-    signed_stop = -stop_sign * stop_reactions_Nm
+    q = np.ascontiguousarray(q, dtype=float)
+    tensions_N = np.ascontiguousarray(tensions_N, dtype=float)
+    stop_reactions_Nm = np.ascontiguousarray(stop_reactions_Nm, dtype=float)
+    taut = np.asarray(taut, dtype=np.bool_)
+    stop_sign = np.asarray(stop_sign, dtype=np.int64)
     lengths = ev.lengths_m
-    lim = design.joint_limit_rad
-    residuals = Residuals(
-        equilibrium_Nm=float(np.max(np.abs(moments + signed_stop))),
-        length_error_m=float(np.max(np.abs(lengths - lcmd)[taut], initial=0.0)),
-        slack_violation_m=float(np.max((lengths - lcmd)[~taut], initial=0.0)),
-        negative_tension_N=float(max(0.0, -tensions_N.min(initial=0.0))),
-        negative_stop_reaction_Nm=float(max(0.0, -stop_reactions_Nm.min(initial=0.0))),
-        limit_violation_rad=float(max(0.0, np.max(np.abs(q)) - lim)),
+    # one compiled call: the force recursion (independent of ev's energy derivatives),
+    # complementarity, the joint range, and the reduced-Hessian stability test
+    res, margin, direction, loads = check_kernel(
+        q,
+        np.ascontiguousarray(lcmd, dtype=float),
+        tensions_N,
+        taut,
+        stop_sign,
+        stop_reactions_Nm,
+        ev.hess,
+        ev.cable_hess_blocks,
+        lengths,
+        ev.jac,
+        kernel_params(design),
+        tol.strong_multiplier,
     )
-    pose = loads.pose
-    f_base, m_base, f_j1, m_j1 = mount_wrench(loads)
-    failures = residuals.failures(tol)
-    result = StaticEquilibrium(
+    result = equilibrium_from_check(
+        design,
+        lcmd,
+        q,
+        lengths,
+        ev.energy_J,
+        tensions_N,
+        taut,
+        stop_sign,
+        stop_reactions_Nm,
+        res,
+        margin,
+        loads,
+        tol,
+        nit=nit,
+        note=note,
+        tension_rule=tension_rule,
+        method=method,
+    )
+    return result, direction
+
+
+def equilibrium_from_check(
+    design: TailDesign,
+    lcmd: np.ndarray,
+    q: np.ndarray,
+    lengths_m: np.ndarray,
+    energy_J: float,
+    tensions_N: np.ndarray,
+    taut: np.ndarray,
+    stop_sign: np.ndarray,
+    stop_reactions_Nm: np.ndarray,
+    residuals: np.ndarray,
+    margin: float,
+    loads: tuple,
+    tol: Tolerances,
+    *,
+    nit: int,
+    note: str,
+    tension_rule: str = "unique",
+    method: str = "exact",
+) -> StaticEquilibrium:
+    """The result for the outputs of :func:`serpentail.kernels.check.check_kernel`: the
+    verdict (``success`` exactly when no residual exceeds ``tol``) and every field."""
+    f_base, m_base, f_j1, m_j1, com, tip_p, tip_r = loads
+    margin = float(margin)
+    checked = Residuals(*(float(v) for v in residuals))
+    failures = checked.failures(tol)
+    return StaticEquilibrium(
         design=design,
         q=q,
-        commanded_lengths_m=lcmd.copy(),
-        cable_lengths_m=lengths,
+        commanded_lengths_m=np.array(lcmd, dtype=float),
+        cable_lengths_m=lengths_m,
         tensions_N=tensions_N,
-        taut=taut.copy(),
-        stop_sign=stop_sign.copy(),
+        taut=np.array(taut, dtype=bool),
+        stop_sign=np.array(stop_sign, dtype=int),
         stop_reactions_Nm=stop_reactions_Nm,
-        energy_J=ev.energy_J,
+        energy_J=float(energy_J),
         stability_margin=margin,
-        stable=bool(stable),
-        residuals=residuals,
+        stable=bool(margin > tol.stability),
+        residuals=checked,
         base_force_N=f_base,
         base_moment_Nm=m_base,
         joint1_force_N=f_j1,
         joint1_moment_Nm=m_j1,
-        com_m=tail_com(design, pose),
-        tip_position_m=pose.tip_position_m,
-        tip_rotation=pose.tip_rotation,
+        com_m=com,
+        tip_position_m=tip_p,
+        tip_rotation=tip_r,
         nit=nit,
         success=not failures,
         message="; ".join(failures) if failures else note,
         tension_rule=tension_rule,
         method=method,
     )
-    return result, direction

@@ -1,0 +1,90 @@
+"""Compiled self-check of a candidate equilibrium: every residual of
+:class:`serpentail.equilibrium.Residuals`, the stability margin and the loads, in one call.
+
+The joint moments come from the force recursion (:func:`.loads.loads_kernel`), not from
+the energy gradient the solver used; the stability margin is the smallest eigenvalue of
+the Lagrangian Hessian on the tangent space of the strongly active constraints.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .energy import lagrangian_hessian_kernel
+from .linalg import reduced_hessian_margin_kernel
+from .loads import loads_kernel
+
+__all__ = ["check_kernel"]
+
+
+@njit(cache=True)
+def check_kernel(
+    q, lcmd, tensions, taut, stop_sign, reactions, hess, blocks, lengths, jac, params, strong
+):
+    """Residuals, stability and loads of a candidate.
+
+    Parameters
+    ----------
+    q : ndarray (2N,)
+    lcmd : ndarray (C,)
+    tensions : ndarray (C,)
+    taut : ndarray (C,) of bool
+    stop_sign : ndarray (2N,) of int64
+    reactions : ndarray (2N,)
+        Stop reaction magnitudes [N m].
+    hess, blocks, lengths, jac : ndarray
+        :func:`.energy.evaluate_kernel` at ``q`` (order 2).
+    params : KernelParams
+    strong : float
+        Multipliers above this count as strongly active (for the stability test).
+
+    Returns
+    -------
+    residuals : ndarray (6,)
+        equilibrium [N m], length error [m], slack violation [m], negative tension [N],
+        negative stop reaction [N m], limit violation [rad].
+    margin : float
+    direction : ndarray (2N,)
+    loads : tuple
+        The outputs of :func:`.loads.loads_kernel` after ``moments``: mount force and
+        moment, joint-1 force and moment, COM, tip position, tip rotation.
+    """
+    n_c, n_j = lcmd.shape[0], q.shape[0]
+    lim = params[13]
+    n_strong = 0
+    for c in range(n_c):
+        if taut[c] and tensions[c] > strong:
+            n_strong += 1
+    for j in range(n_j):
+        if stop_sign[j] != 0 and reactions[j] > strong:
+            n_strong += 1
+    normals = np.zeros((n_strong, n_j))
+    r = 0
+    for c in range(n_c):
+        if taut[c] and tensions[c] > strong:
+            normals[r, :] = jac[c, :]
+            r += 1
+    for j in range(n_j):
+        if stop_sign[j] != 0 and reactions[j] > strong:
+            normals[r, j] = stop_sign[j]
+            r += 1
+    hl = lagrangian_hessian_kernel(hess, blocks, tensions)
+    margin, direction = reduced_hessian_margin_kernel(hl, normals)
+
+    moments, f_base, m_base, f_j1, m_j1, com, tip_p, tip_r = loads_kernel(q, tensions, params)
+    res = np.zeros(6)
+    for j in range(n_j):
+        res[0] = max(res[0], abs(moments[j] - stop_sign[j] * reactions[j]))
+        res[4] = max(res[4], -reactions[j])
+        res[5] = max(res[5], abs(q[j]) - lim)
+    for c in range(n_c):
+        e = lengths[c] - lcmd[c]
+        if taut[c]:
+            res[1] = max(res[1], abs(e))
+        else:
+            res[2] = max(res[2], e)
+        res[3] = max(res[3], -tensions[c])
+    if np.isnan(np.sum(moments)) or np.isnan(np.sum(lengths)) or np.isnan(np.sum(q)):
+        res[0] = np.nan
+    return res, margin, direction, (f_base, m_base, f_j1, m_j1, com, tip_p, tip_r)

@@ -1,0 +1,330 @@
+"""Small dense linear algebra for the compiled solver: null spaces, multipliers, NNLS and
+the reduced-Hessian test (the compiled counterparts of :mod:`serpentail.kkt`)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "solve_kernel",
+    "least_squares_kernel",
+    "is_positive_definite_kernel",
+    "null_space_kernel",
+    "nnls_kernel",
+    "multipliers_kernel",
+    "reduced_hessian_margin_kernel",
+    "RULE_UNIQUE",
+    "RULE_MINIMUM_NORM",
+    "RULE_NNLS",
+]
+
+#: Relative singular-value cutoff for dependent constraint normals (= kkt.RANK_RTOL).
+RANK_RTOL = 1e-10
+RULE_UNIQUE, RULE_MINIMUM_NORM, RULE_NNLS = 0, 1, 2
+#: Above this size, dense factorizations call LAPACK instead of the inline loops (which
+#: avoid LAPACK's call overhead on the small systems of a typical tail).
+LAPACK_MIN_SIZE = 40
+#: Machine epsilon; singular values below ``n * EPS`` of the largest count as zero in a
+#: square solve (numpy's ``lstsq(..., rcond=None)``).
+EPS = float(np.finfo(np.float64).eps)
+
+
+@njit(cache=True)
+def _null_space_qr(a, n):
+    """Null space of ``a`` (m, n) from a Householder QR of ``a^T`` with column pivoting;
+    ``ok`` is False when ``a`` is not clearly of full row rank (the caller then uses the
+    SVD)."""
+    m = a.shape[0]
+    r = np.ascontiguousarray(a.T).copy()  # (n, m)
+    vs = np.zeros((m, n))
+    norms = np.zeros(m)
+    for j in range(m):
+        for i in range(n):
+            norms[j] += r[i, j] * r[i, j]
+    first = -1.0
+    for k in range(m):
+        p = k
+        for j in range(k + 1, m):
+            if norms[j] > norms[p]:
+                p = j
+        if p != k:
+            for i in range(n):
+                r[i, k], r[i, p] = r[i, p], r[i, k]
+            norms[k], norms[p] = norms[p], norms[k]
+        sigma = 0.0
+        for i in range(k, n):
+            sigma += r[i, k] * r[i, k]
+        alpha = np.sqrt(sigma)
+        if first < 0.0:
+            first = alpha
+        if alpha <= 1e3 * RANK_RTOL * first or alpha == 0.0:
+            return np.zeros((n, 0)), False
+        if r[k, k] > 0:
+            alpha = -alpha
+        vnorm2 = 0.0
+        for i in range(k, n):
+            vs[k, i] = r[i, k]
+        vs[k, k] -= alpha
+        for i in range(k, n):
+            vnorm2 += vs[k, i] * vs[k, i]
+        for j in range(k, m):
+            dot = 0.0
+            for i in range(k, n):
+                dot += vs[k, i] * r[i, j]
+            f = 2.0 * dot / vnorm2
+            for i in range(k, n):
+                r[i, j] -= f * vs[k, i]
+        for j in range(k + 1, m):
+            norms[j] = 0.0
+            for i in range(k + 1, n):
+                norms[j] += r[i, j] * r[i, j]
+        vs[k, :k] = 0.0
+        vs[k, k:] /= np.sqrt(vnorm2)
+    # Q = H_0 H_1 ... H_{m-1}; the null space is spanned by its last n - m columns
+    z = np.zeros((n, n - m))
+    for c in range(n - m):
+        z[m + c, c] = 1.0
+    for k in range(m - 1, -1, -1):
+        for c in range(n - m):
+            dot = 0.0
+            for i in range(k, n):
+                dot += vs[k, i] * z[i, c]
+            for i in range(k, n):
+                z[i, c] -= 2.0 * dot * vs[k, i]
+    return z, True
+
+
+@njit(cache=True)
+def null_space_kernel(a, n):
+    """Orthonormal basis ``(n, k)`` of the null space of ``a`` ``(m, n)``: a pivoted
+    Householder QR when ``a`` clearly has full row rank, else the SVD with the relative
+    cutoff :data:`RANK_RTOL`."""
+    m = a.shape[0]
+    if m == 0:
+        return np.eye(n)
+    if m < n:
+        z, ok = _null_space_qr(a, n)
+        if ok:
+            return z
+    _, s, vt = np.linalg.svd(np.ascontiguousarray(a), full_matrices=True)
+    rank = 0
+    if s.shape[0] > 0 and s[0] > 0.0:
+        for v in s:
+            if v > RANK_RTOL * s[0]:
+                rank += 1
+    return np.ascontiguousarray(vt[rank:, :].T)
+
+
+@njit(cache=True)
+def solve_kernel(a, b):
+    """``x`` with ``a x = b`` for a square ``a``: Gaussian elimination with partial
+    pivoting, or, when a pivot is below 1e-13 of the largest entry (singular or nearly
+    so), the minimum-norm least-squares solution."""
+    n = a.shape[0]
+    if n == 0:
+        return b.copy()
+    scale = 0.0
+    for i in range(n):
+        for j in range(n):
+            scale = max(scale, abs(a[i, j]))
+    if n > LAPACK_MIN_SIZE:  # LAPACK's LU; a solution that blows up means near-singular
+        x = np.linalg.solve(a, b)
+        big_x = np.max(np.abs(x))
+        if np.all(np.isfinite(x)) and scale * big_x <= 1e8 * np.max(np.abs(b)):
+            return x
+        return _solve_ls(a, b, EPS * n)
+    m = a.copy()
+    x = b.copy()
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(m[i, k]) > abs(m[p, k]):
+                p = i
+        if abs(m[p, k]) <= 1e-13 * scale:
+            return _solve_ls(a, b, EPS * n)
+        if p != k:
+            for j in range(n):
+                m[k, j], m[p, j] = m[p, j], m[k, j]
+            x[k], x[p] = x[p], x[k]
+        for i in range(k + 1, n):
+            f = m[i, k] / m[k, k]
+            if f != 0.0:
+                for j in range(k, n):
+                    m[i, j] -= f * m[k, j]
+                x[i] -= f * x[k]
+    for k in range(n - 1, -1, -1):
+        s = x[k]
+        for j in range(k + 1, n):
+            s -= m[k, j] * x[j]
+        x[k] = s / m[k, k]
+    return x
+
+
+@njit(cache=True)
+def is_positive_definite_kernel(a, floor):
+    """Whether the symmetric ``a`` minus ``floor`` times the identity has a Cholesky
+    factor (all its eigenvalues exceed ``floor``)."""
+    n = a.shape[0]
+    if n > LAPACK_MIN_SIZE:
+        shifted = a - floor * np.eye(n)
+        try:
+            np.linalg.cholesky(0.5 * (shifted + shifted.T))
+        except Exception:  # LAPACK's potrf: not positive definite
+            return False
+        return True
+    ell = np.zeros((n, n))
+    for j in range(n):
+        s = a[j, j] - floor
+        for k in range(j):
+            s -= ell[j, k] * ell[j, k]
+        if s <= 0.0:
+            return False
+        ell[j, j] = np.sqrt(s)
+        for i in range(j + 1, n):
+            t = a[i, j]
+            for k in range(j):
+                t -= ell[i, k] * ell[j, k]
+            ell[i, j] = t / ell[j, j]
+    return True
+
+
+@njit(cache=True)
+def _independent_ls(a, b):
+    """Least-squares solution of ``a x = b`` (``a`` tall, ``m >= n``) through the normal
+    equations, and whether the columns of ``a`` are clearly independent (else the
+    caller falls back to the SVD)."""
+    n = a.shape[1]
+    g = a.T @ a
+    scale = 0.0
+    for i in range(n):
+        scale = max(scale, g[i, i])
+    m = g.copy()
+    x = a.T @ b
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(m[i, k]) > abs(m[p, k]):
+                p = i
+        if abs(m[p, k]) <= 1e-10 * scale:
+            return x, False
+        if p != k:
+            for j in range(n):
+                m[k, j], m[p, j] = m[p, j], m[k, j]
+            x[k], x[p] = x[p], x[k]
+        for i in range(k + 1, n):
+            f = m[i, k] / m[k, k]
+            if f != 0.0:
+                for j in range(k, n):
+                    m[i, j] -= f * m[k, j]
+                x[i] -= f * x[k]
+    for k in range(n - 1, -1, -1):
+        s = x[k]
+        for j in range(k + 1, n):
+            s -= m[k, j] * x[j]
+        x[k] = s / m[k, k]
+    return x, True
+
+
+@njit(cache=True)
+def least_squares_kernel(a, b):
+    """Minimum-norm least-squares solution of ``a x = b`` and whether ``a`` has full
+    column rank: the normal equations when the columns are clearly independent, else
+    the SVD with the relative cutoff :data:`RANK_RTOL`."""
+    if a.shape[1] == 0:
+        return np.zeros(0), True
+    if a.shape[0] >= a.shape[1]:
+        x, independent = _independent_ls(a, b)
+        if independent:
+            return x, True
+    x, _, rank, _ = np.linalg.lstsq(np.ascontiguousarray(a), np.ascontiguousarray(b), RANK_RTOL)
+    return x, rank == a.shape[1]
+
+
+@njit(cache=True)
+def _solve_ls(a, b, rcond):
+    """Minimum-norm least-squares solution of ``a x = b`` (SVD; singular values below
+    ``rcond`` times the largest are dropped)."""
+    if a.shape[1] == 0:
+        return np.zeros(0)
+    x, _, _, _ = np.linalg.lstsq(np.ascontiguousarray(a), np.ascontiguousarray(b), rcond)
+    return x
+
+
+@njit(cache=True)
+def nnls_kernel(a, b, max_iter):
+    """Non-negative least squares ``min |a x - b|, x >= 0`` (Lawson-Hanson)."""
+    m, n = a.shape
+    x = np.zeros(n)
+    passive = np.zeros(n, dtype=np.bool_)
+    it = 0
+    while True:
+        r = b - a @ x
+        w = a.T @ r
+        best, j = 0.0, -1
+        for k in range(n):
+            if not passive[k] and w[k] > best:
+                best, j = w[k], k
+        if j < 0 or best <= 1e-12 * max(1.0, np.max(np.abs(w))):
+            break
+        passive[j] = True
+        while True:
+            it += 1
+            if it > max_iter:
+                return x
+            idx = np.flatnonzero(passive)
+            sub = np.empty((m, idx.shape[0]))
+            for c in range(idx.shape[0]):
+                sub[:, c] = a[:, idx[c]]
+            z_p = _solve_ls(sub, b, RANK_RTOL)
+            if np.all(z_p > 0.0):
+                x[:] = 0.0
+                for c in range(idx.shape[0]):
+                    x[idx[c]] = z_p[c]
+                break
+            alpha = 1.0
+            for c in range(idx.shape[0]):
+                if z_p[c] <= 0.0:
+                    xi = x[idx[c]]
+                    alpha = min(alpha, xi / (xi - z_p[c]))
+            for c in range(idx.shape[0]):
+                x[idx[c]] += alpha * (z_p[c] - x[idx[c]])
+            for c in range(idx.shape[0]):
+                if x[idx[c]] <= 1e-15:
+                    x[idx[c]] = 0.0
+                    passive[idx[c]] = False
+    return x
+
+
+@njit(cache=True)
+def multipliers_kernel(grad, normals):
+    """Non-negative ``lam`` that best satisfies ``grad + normals^T lam = 0``; the rule of
+    :func:`serpentail.kkt.multipliers` (minimum norm if non-negative, else NNLS).
+
+    Returns ``(lam, rule)`` with ``rule`` one of :data:`RULE_UNIQUE`,
+    :data:`RULE_MINIMUM_NORM`, :data:`RULE_NNLS`.
+    """
+    k = normals.shape[0]
+    if k == 0:
+        return np.zeros(0), RULE_UNIQUE
+    a = np.ascontiguousarray(normals.T)
+    lam, independent = least_squares_kernel(a, -grad)
+    dependent = not independent
+    scale = max(1.0, np.max(np.abs(lam)))
+    if np.all(lam >= -1e-12 * scale):
+        return np.maximum(lam, 0.0), RULE_MINIMUM_NORM if dependent else RULE_UNIQUE
+    return nnls_kernel(a, -grad, 50 * k), RULE_NNLS
+
+
+@njit(cache=True)
+def reduced_hessian_margin_kernel(hess, normals):
+    """Smallest eigenvalue of ``hess`` on the null space of ``normals`` and its direction
+    (:func:`serpentail.kkt.reduced_hessian_margin`); ``inf`` when that space is {0}."""
+    n = hess.shape[0]
+    z = null_space_kernel(normals, n)
+    if z.shape[1] == 0:
+        return np.inf, np.zeros(n)
+    reduced = z.T @ hess @ z
+    reduced = 0.5 * (reduced + reduced.T)
+    w, v = np.linalg.eigh(reduced)
+    return w[0], z @ np.ascontiguousarray(v[:, 0])
