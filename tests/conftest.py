@@ -96,3 +96,24 @@ def _random_q(design: TailDesign, rng: np.random.Generator, max_deg: float = 35.
 def random_q():
     """``random_q(design, rng, max_deg=35, size=())``: random joint angles [rad]."""
     return _random_q
+
+
+def planar_saddle(design: TailDesign, lengths_m: np.ndarray):
+    """The planar equilibrium of a mirror-symmetric command (a saddle for the antagonistic
+    25 deg command), as a verified result.
+
+    Reached by a descent that keeps the mirror symmetry (SLSQP from the symmetric
+    uniform-bend start, then the Newton polish, which converges at once); the solver's
+    own Newton iteration from that start leaves the mirror plane along the negative
+    curvature and goes to the stable equilibrium directly.
+    """
+    from serpentail.active_set import active_set_guesses, solve_active_set
+    from serpentail.equilibrium import Tolerances
+    from serpentail.statics import _build, _initial_guess, _slsqp
+
+    q = _slsqp(design, lengths_m, _initial_guess(design, lengths_m)).x
+    for active, stops in active_set_guesses(design, lengths_m, q):
+        cand = solve_active_set(design, lengths_m, q, active, stops, Tolerances())
+        if cand is not None:
+            return _build(design, lengths_m, cand, Tolerances(), cand.nit, "planar")[0]
+    raise AssertionError("no planar equilibrium found")

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import planar_saddle
 
 import serpentail as st
 from serpentail.cli import main
@@ -318,11 +319,16 @@ def test_singular_system_exit_6(tmp_path, capsys):
 
 
 def test_unstable_exit_4(monkeypatch, capsys):
-    """The planar antagonistic equilibrium is a saddle; with no escape allowed, exit 4."""
+    """The planar antagonistic equilibrium is a saddle; started there with no escape
+    allowed, exit 4."""
     import serpentail.cli as cli
 
     real = cli.solve_statics
-    monkeypatch.setattr(cli, "solve_statics", lambda d, L: real(d, L, max_saddle_escapes=0))
+
+    def from_the_saddle(d, lengths):
+        return real(d, lengths, initial=planar_saddle(d, lengths), max_saddle_escapes=0)
+
+    monkeypatch.setattr(cli, "solve_statics", from_the_saddle)
     code = main(["solve", "--bend-deg", "25", "-25", "0", "0", "--json"])
     captured = capsys.readouterr()
     assert code == 4

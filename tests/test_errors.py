@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import planar_saddle
 
 import serpentail as st
 from serpentail.cli import EXIT_CODES, main
@@ -366,7 +367,12 @@ def test_require_success_raises_the_error_of_each_status(paper, floppy):
     cases = [
         (st.solve_statics(paper, [0.18, 0.24, 0.24, 0.42, 0.48, 0.48]), st.InfeasibleCommandError),
         (st.solve_statics(floppy, st.straight_cable_lengths(floppy)), st.SingularSystemError),
-        (st.solve_statics(paper, lengths, max_saddle_escapes=0), st.UnstableEquilibriumError),
+        (
+            st.solve_statics(
+                paper, lengths, initial=planar_saddle(paper, lengths), max_saddle_escapes=0
+            ),
+            st.UnstableEquilibriumError,
+        ),
         (
             st.solve_statics(
                 paper,
@@ -392,6 +398,10 @@ def test_require_success_raises_the_error_of_each_status(paper, floppy):
     with pytest.raises(st.UnstableEquilibriumError) as info:
         st.require_success(unstable)
     assert info.value.stability_margin == unstable.stability_margin
+    # docs/errors.md shows this message
+    shown = DOC.read_text(encoding="utf-8").split("serpentail.errors.UnstableEquilibriumError: ")
+    pattern = re.escape(shown[1].splitlines()[0]).replace(re.escape("..."), ".*")
+    assert re.fullmatch(pattern, unstable.message), unstable.message
     singular = cases[1][0]
     assert abs(singular.stability_margin) <= st.Tolerances().stability
     # the floppy tail's equilibrium is accepted when stability is not asked for
@@ -551,7 +561,7 @@ def test_a_linear_algebra_failure_inside_the_solver_is_reported_as_singular(pape
     def broken(*args, **kwargs):
         raise np.linalg.LinAlgError("SVD did not converge")
 
-    monkeypatch.setattr(statics, "_local_solve", broken)
+    monkeypatch.setattr(statics, "solve_active_set", broken)
     eq = st.solve_statics(paper, st.straight_cable_lengths(paper))
     assert not eq.success and eq.status == "singular"
     assert "LinAlgError (SVD did not converge)" in eq.message and "try: " in eq.message

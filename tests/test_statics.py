@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import planar_saddle
 from scipy.optimize import brentq, minimize
 
 from serpentail import (
@@ -279,8 +280,10 @@ def test_preload_and_mass_override_matter(three_segment):
 # --------------------------------------------------------------------------- (f) stability
 @pytest.fixture(scope="module")
 def antagonistic(paper):
+    """The antagonistic 25 deg command, its planar equilibrium (a saddle) and the stable
+    one."""
     lengths = bend_lengths(paper, [25, -25], [0, 0])
-    planar = solve_statics(paper, lengths, require_stable=False, max_saddle_escapes=0)
+    planar = planar_saddle(paper, lengths)
     stable = solve_statics(paper, lengths)
     return lengths, planar, stable
 
@@ -320,9 +323,10 @@ def test_antagonistic_mirror_image_is_also_an_equilibrium(paper, antagonistic):
 
 
 def test_saddle_is_never_reported_as_success(paper, antagonistic):
-    """Asking for a stable equilibrium but forbidding the escape: a failure that says why."""
+    """Asking for a stable equilibrium but forbidding the escape: a failure that says why
+    (started at the saddle, which the warm-start Newton accepts as a KKT point)."""
     lengths, planar, _ = antagonistic
-    eq = solve_statics(paper, lengths, max_saddle_escapes=0)
+    eq = solve_statics(paper, lengths, initial=planar, max_saddle_escapes=0)
     assert not eq.success and not eq.stable
     assert "unstable" in eq.message
     np.testing.assert_allclose(eq.q, planar.q, atol=1e-9)

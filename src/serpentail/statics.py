@@ -10,9 +10,13 @@ joint (MODEL_NOTES, "Identities worth testing").  Steps:
    limits (free when the start already meets the commands);
 1. a start: the previous result (warm start) or the uniform-bend configuration that
    meets the commands (the paper's own initial guess);
-2. SLSQP with exact gradients, to locate the active set (taut cables, joints on stops);
-3. an active-set Newton method on the KKT equations with the exact Hessian, which adds
-   and releases cables and stops until every complementarity condition holds;
+2. an active-set Newton method on the KKT equations with the exact Hessian
+   (:mod:`serpentail.active_set`, compiled), which adds and releases cables and stops
+   until every complementarity condition holds: from the warm start's active set, else
+   from the active set read off the start (the load-carrying near-taut cables first);
+3. only if that fails: SLSQP with exact gradients to locate the active set, then the
+   same Newton polish (and, failing that, SLSQP from a feasible start and an
+   augmented-Lagrangian search);
 4. the stability test on the reduced Hessian; at a saddle, a step along the direction of
    negative curvature and a new descent (this breaks mirror symmetry when it must).
 
@@ -30,6 +34,7 @@ Failures are returned, not raised: the result has ``success = False`` and a ``st
 from __future__ import annotations
 
 import dataclasses
+import math
 import warnings
 
 import numpy as np
@@ -48,7 +53,8 @@ from .errors import (
     UnstableEquilibriumError,
 )
 from .feasibility import FEASIBILITY_TOL_M, check_feasibility, describe, least_violation
-from .kinematic_model import solve_kinematic
+from .kernels import kernel_params
+from .kernels.guess import uniform_bend_guess_kernel
 from .kkt import constraint_normals, multipliers
 from .potential import Evaluation, evaluate
 from .verification import verify
@@ -81,13 +87,12 @@ HINTS = {
 AL_INITIAL_PENALTY_N_PER_M = 1e4
 #: Size of the step off a saddle, along the negative-curvature direction [rad].
 SADDLE_STEP_RAD = 0.05
-#: Iteration limit of one SLSQP descent.  SLSQP only has to hand a point near the active
-#: set to the Newton polish: on the paper's tail it converges in 11 to 27 iterations and on
-#: random tails of up to 32 subsegments almost always in under 200, while a run that
-#: reaches the limit is stalling (about ten line-search evaluations per iteration).
-#: 200 rather than 500 cuts the worst solves by a factor of three without changing
-#: their outcome.
-SLSQP_MAX_ITERATIONS = 200
+#: Iteration limit of one SLSQP descent (the fallback when the Newton iteration from the
+#: start fails, e.g. long tails that sag onto many stops).  SLSQP only has to hand a point
+#: near the active set to the Newton polish; on tails of 2 x 40 subsegments it needs
+#: 200 to 310 iterations (tests/test_extreme.py), and with the compiled evaluation an
+#: iteration costs well under a millisecond there.
+SLSQP_MAX_ITERATIONS = 500
 
 
 def _slsqp(design, lcmd, q0, maxiter=SLSQP_MAX_ITERATIONS):
@@ -179,6 +184,11 @@ def _local_solve(design, lcmd, q0, tol, warm: Candidate | None = None):
         if cand is not None:
             cand.note = "converged (warm start)"
             return cand, True
+    for active, stop_sign in active_set_guesses(design, lcmd, q0, pruned_first=True):
+        cand = solve_active_set(design, lcmd, q0, active, stop_sign, tol)
+        if cand is not None:
+            cand.note = "converged (Newton from the start)"
+            return cand, True
     nit = 0
     notes = []
     for phase in ("SLSQP", "feasibility restoration", "augmented Lagrangian"):
@@ -244,12 +254,18 @@ def _build(design, lcmd, cand: Candidate, tol: Tolerances, nit: int, note: str):
 
 
 def _initial_guess(design: TailDesign, lcmd: np.ndarray) -> np.ndarray:
-    try:
-        q = solve_kinematic(design, lcmd).q
-    except CommandError:  # a segment with a single cable: no uniform-bend guess
-        q = np.zeros(design.n_joints)
-    lim = design.joint_limit_rad
-    return np.clip(q, -lim, lim)
+    """The uniform-bend configuration that best meets the commands (the kinematic model
+    of :func:`serpentail.solve_kinematic`, compiled), within the joint range; segments
+    with a single cable start straight."""
+    arr = design.arrays
+    q, _ = uniform_bend_guess_kernel(
+        np.ascontiguousarray(lcmd, dtype=float),
+        kernel_params(design),
+        np.asarray(arr.sub_segment, dtype=np.int64),
+        np.asarray(arr.cable_segment, dtype=np.int64),
+        design.n_segments,
+    )
+    return q
 
 
 def solve_statics(
@@ -342,6 +358,9 @@ def solve_statics(
             )
     if not isinstance(max_saddle_escapes, (int, np.integer)) or max_saddle_escapes < 0:
         raise CommandError(f"max_saddle_escapes = {max_saddle_escapes!r}: must be an integer >= 0")
+    fast = _fast_path(design, lcmd, q0, warm, tol, require_stable)
+    if fast is not None:
+        return fast
     infeasible = check_feasibility(design, lcmd, q0)
     if infeasible is not None:
         return _infeasible_result(design, lcmd, infeasible, tol)
@@ -362,6 +381,36 @@ def solve_statics(
             f"residuals are those of the start",
         )
     return _classify(_with_nit(best, total_nit), tol, total_nit, require_stable, escapes)
+
+
+def _fast_path(design, lcmd, q0, warm, tol, require_stable) -> StaticEquilibrium | None:
+    """The common case in a few hundred microseconds: the compiled active-set Newton from
+    the warm start's active set, else from the active set read off the start.
+
+    Returns the result only when it passes every check (and is stable if required);
+    otherwise None, and the caller runs the full sequence (feasibility, descent phases,
+    saddle escapes), which repeats these attempts as its first step.
+    """
+    def attempts():
+        if warm is not None:
+            yield warm.q, warm.active, warm.stop_sign, "warm start"
+        for active, stop_sign in active_set_guesses(design, lcmd, q0, pruned_first=True):
+            yield q0, active, stop_sign, "Newton from the start"
+
+    try:
+        nit = 0
+        for q_start, active, stop_sign, label in attempts():
+            cand = solve_active_set(design, lcmd, q_start, active, stop_sign, tol)
+            if cand is None:
+                continue
+            nit += cand.nit
+            result, _ = _build(design, lcmd, cand, tol, nit, f"converged ({label})")
+            if result.success and (result.stable or not require_stable) and _finite(result):
+                return result
+            return None  # a saddle or a rejected point: the full sequence decides
+    except (np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError):
+        return None
+    return None
 
 
 def _solve(design, lcmd, q0, warm, tol, require_stable, max_saddle_escapes):
@@ -411,13 +460,11 @@ def _nan_last(residuals: Residuals) -> float:
 
 def _finite(result: StaticEquilibrium) -> bool:
     """Every number the result's verdict rests on is finite."""
-    r = result.residuals
-    numbers = [result.energy_J, *r.to_dict().values()]
-    return bool(
-        np.all(np.isfinite(result.q))
-        and np.all(np.isfinite(result.tensions_N))
-        and np.all(np.isfinite(numbers))
-        and not np.isnan(result.stability_margin)
+    numbers = [result.energy_J, *result.residuals.to_dict().values()]
+    return (
+        all(math.isfinite(v) for v in numbers)
+        and bool(np.isfinite(result.q).all() and np.isfinite(result.tensions_N).all())
+        and not math.isnan(result.stability_margin)
     )
 
 

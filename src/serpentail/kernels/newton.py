@@ -1,0 +1,363 @@
+"""Compiled active-set Newton method on the KKT equations of the statics.
+
+For a guessed set of taut cables and joints on stops, :func:`newton_kernel` solves the
+equality-constrained stationarity conditions
+
+    grad V(q) + J_A(q)^T T_A = 0   (free joints),    L_A(q) = L_cmd,A
+
+with the exact Hessian of the Lagrangian, inside the joint range (a ratio test stops a
+step at the first joint stop it reaches).  Where the reduced Hessian is not positive
+definite it is shifted (IPOPT's inertia correction) and the step is accepted on an exact
+l1 penalty function, so the iteration descends instead of climbing to a saddle; near a
+stable equilibrium the step is the pure Newton step, accepted on the KKT residual, and
+converges quadratically.
+
+:func:`active_set_kernel` is the primal-dual loop around it: a joint reaching its stop is
+held there, a constraint whose multiplier has the wrong sign is released, and a cable
+longer than commanded is added, until every complementarity condition holds.  The caller
+then checks the result independently (:mod:`serpentail.verification`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .energy import evaluate_kernel, lagrangian_hessian_kernel
+from .linalg import (
+    is_positive_definite_kernel,
+    least_squares_kernel,
+    multipliers_kernel,
+    nnls_kernel,
+    null_space_kernel,
+    solve_kernel,
+)
+
+__all__ = [
+    "newton_kernel",
+    "active_set_kernel",
+    "guess_active_set_kernel",
+    "MAX_NEWTON_STEP_RAD",
+    "INERTIA_FLOOR_REL",
+]
+
+#: Largest joint step of one Newton iteration [rad].
+MAX_NEWTON_STEP_RAD = 0.2
+#: Smallest reduced-Hessian eigenvalue accepted unshifted in a Newton step, relative to
+#: the largest.
+INERTIA_FLOOR_REL = 1e-8
+#: Weight of length errors against moment errors in the KKT-residual merit [N].
+KAPPA_N = 100.0
+
+NEWTON_CONVERGED, NEWTON_FAILED, NEWTON_HIT = 0, 1, 2
+
+
+@njit(cache=True)
+def _inertia_shift(hl, z):
+    """Diagonal shift that makes ``hl`` positive definite on the span of ``z`` (a null
+    space basis of the active normals): zero near a stable equilibrium, so Newton keeps
+    its quadratic convergence there; elsewhere the shifted step is a descent step, which
+    keeps the iteration from climbing towards saddles and maxima (the idea of IPOPT's
+    inertia correction).  ``z`` may lag the iterate by a few steps: the shift only
+    chooses the step, the final check of every result is exact."""
+    if hl.shape[0] == 0 or z.shape[1] == 0:
+        return 0.0
+    reduced = z.T @ hl @ z
+    big = 0.0
+    for i in range(reduced.shape[0]):
+        big = max(big, abs(reduced[i, i]))
+    if is_positive_definite_kernel(reduced, INERTIA_FLOOR_REL * max(1.0, big)):
+        return 0.0
+    w = np.linalg.eigvalsh(0.5 * (reduced + reduced.T))
+    floor = INERTIA_FLOOR_REL * max(1.0, np.max(np.abs(w)))
+    return 0.0 if w[0] > floor else floor - w[0]
+
+
+@njit(cache=True)
+def _residual(grad, jac, lengths, lcmd, free_idx, act_idx, t_a):
+    nf, na = free_idx.shape[0], act_idx.shape[0]
+    r1 = np.empty(nf)
+    r2 = np.empty(na)
+    for f in range(nf):
+        j = free_idx[f]
+        s = grad[j]
+        for c in range(na):
+            s += jac[act_idx[c], j] * t_a[c]
+        r1[f] = s
+    for c in range(na):
+        r2[c] = lengths[act_idx[c]] - lcmd[act_idx[c]]
+    return r1, r2
+
+
+@njit(cache=True)
+def _free_jacobian(jac, free_idx, act_idx):
+    out = np.empty((act_idx.shape[0], free_idx.shape[0]))
+    for c in range(act_idx.shape[0]):
+        for f in range(free_idx.shape[0]):
+            out[c, f] = jac[act_idx[c], free_idx[f]]
+    return out
+
+
+@njit(cache=True)
+def _absmax(v):
+    m = 0.0
+    for x in v:
+        if abs(x) > m:
+            m = abs(x)
+    return m
+
+
+@njit(cache=True)
+def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_iter):
+    """Newton on the KKT equations for a fixed active set.
+
+    Returns
+    -------
+    q : ndarray (2N,)
+    t_active : ndarray (n_active,)
+        Tensions of the active cables [N].
+    nit : int
+    status : int
+        0 converged, 1 failed, 2 a step reached the stop of free joint ``joint`` (``q`` is
+        then on that stop).
+    joint : int
+    """
+    lim = params[13]
+    n_j = q_in.shape[0]
+    q = q_in.copy()
+    free_idx = np.flatnonzero(stop_sign == 0)
+    act_idx = np.flatnonzero(active)
+    nf, na = free_idx.shape[0], act_idx.shape[0]
+    for j in range(n_j):
+        if stop_sign[j] != 0:
+            q[j] = stop_sign[j] * lim
+        else:
+            q[j] = min(max(q[j], -lim), lim)
+    energy, grad, hess, lengths, jac, blocks = evaluate_kernel(q, params, 2)
+    jaf = _free_jacobian(jac, free_idx, act_idx)
+    t_a = np.zeros(na)
+    if na > 0:
+        rhs = np.empty(nf)
+        for f in range(nf):
+            rhs[f] = -grad[free_idx[f]]
+        if nf > 0:  # least-squares tensions: (J J^T) t = -J g
+            t_a = solve_kernel(jaf @ jaf.T, jaf @ rhs)
+    r1, r2 = _residual(grad, jac, lengths, lcmd, free_idx, act_idx, t_a)
+    t_full = np.zeros(lcmd.shape[0])
+    kkt = np.zeros((nf + na, nf + na))
+    z = np.zeros((nf, 0))
+    for it in range(1, max_iter + 1):
+        if _absmax(r1) <= 0.05 * tol_eq and _absmax(r2) <= 0.05 * tol_len:
+            return q, t_a, it - 1, NEWTON_CONVERGED, -1
+        t_full[:] = 0.0
+        for c in range(na):
+            t_full[act_idx[c]] = t_a[c]
+        hl_all = lagrangian_hessian_kernel(hess, blocks, t_full)
+        hl = np.empty((nf, nf))
+        for f in range(nf):
+            for g in range(nf):
+                hl[f, g] = hl_all[free_idx[f], free_idx[g]]
+        if True:  # refresh the null-space basis
+            z = null_space_kernel(jaf, nf)
+        shift = _inertia_shift(hl, z)
+        kkt[:, :] = 0.0
+        for f in range(nf):
+            for g in range(nf):
+                kkt[f, g] = hl[f, g]
+            kkt[f, f] += shift
+            for c in range(na):
+                kkt[f, nf + c] = jaf[c, f]
+                kkt[nf + c, f] = jaf[c, f]
+        rhs = np.empty(nf + na)
+        for f in range(nf):
+            rhs[f] = -r1[f]
+        for c in range(na):
+            rhs[nf + c] = -r2[c]
+        step = solve_kernel(kkt, rhs)
+        dq = step[:nf]
+        dt = step[nf:]
+        big = _absmax(dq)
+        scale = 1.0 if big <= MAX_NEWTON_STEP_RAD else MAX_NEWTON_STEP_RAD / big
+        # ratio test: the longest step that keeps every free joint within its range
+        j_hit, room_min = -1, np.inf
+        for f in range(nf):
+            x = q[free_idx[f]]
+            if dq[f] > 0:
+                room = (lim - x) / dq[f]
+            elif dq[f] < 0:
+                room = (-lim - x) / dq[f]
+            else:
+                room = np.inf
+            if room < room_min:
+                room_min, j_hit = room, f
+        if j_hit >= 0 and room_min < scale:
+            for f in range(nf):
+                q[free_idx[f]] += room_min * dq[f]
+            joint = free_idx[j_hit]
+            q[joint] = lim if dq[j_hit] > 0 else -lim
+            for f in range(nf):
+                q[free_idx[f]] = min(max(q[free_idx[f]], -lim), lim)
+            return q, t_a + room_min * dt, it, NEWTON_HIT, joint
+        penalty = 1.0 + 2.0 * _absmax(t_a)
+        if shift > 0:
+            merit0 = energy + penalty * np.sum(np.abs(r2))
+        else:
+            merit0 = np.sum(r1**2) + np.sum((KAPPA_N * r2) ** 2)
+        q_try = q.copy()
+        for _ in range(30):
+            for j in range(n_j):
+                q_try[j] = q[j]
+            for f in range(nf):
+                q_try[free_idx[f]] += scale * dq[f]
+            e_t, g_t, h_t, l_t, j_t, b_t = evaluate_kernel(q_try, params, 2)
+            t_try = t_a + scale * dt
+            r1_t, r2_t = _residual(g_t, j_t, l_t, lcmd, free_idx, act_idx, t_try)
+            if shift > 0:
+                merit = e_t + penalty * np.sum(np.abs(r2_t))
+            else:
+                merit = np.sum(r1_t**2) + np.sum((KAPPA_N * r2_t) ** 2)
+            if merit < merit0 or scale < 1e-6:
+                break
+            scale *= 0.5
+        q = q_try.copy()
+        energy, grad, hess, lengths, jac, blocks = e_t, g_t, h_t, l_t, j_t, b_t
+        jaf = _free_jacobian(jac, free_idx, act_idx)
+        t_a, r1, r2 = t_try, r1_t, r2_t
+    return q, t_a, max_iter, NEWTON_FAILED, -1
+
+
+@njit(cache=True)
+def _normals(jac, active, stop_sign):
+    act_idx = np.flatnonzero(active)
+    stops = np.flatnonzero(stop_sign)
+    n_j = jac.shape[1]
+    out = np.zeros((act_idx.shape[0] + stops.shape[0], n_j))
+    for c in range(act_idx.shape[0]):
+        out[c, :] = jac[act_idx[c], :]
+    for s in range(stops.shape[0]):
+        out[act_idx.shape[0] + s, stops[s]] = stop_sign[stops[s]]
+    return out
+
+
+@njit(cache=True)
+def active_set_kernel(
+    q, active_in, stop_in, lcmd, params, tol_eq, tol_len, tol_mult, tol_limit, max_changes
+):
+    """Primal-dual active-set loop around :func:`newton_kernel`.
+
+    Parameters
+    ----------
+    q : ndarray (2N,)
+        Start [rad].
+    active_in : ndarray (C,) of bool
+        Cables assumed taut.
+    stop_in : ndarray (2N,) of int64
+        +1 / -1 for joints assumed on their upper / lower stop, else 0.
+    lcmd : ndarray (C,)
+        Commanded lengths [m].
+    params : KernelParams
+    tol_eq, tol_len, tol_mult, tol_limit : float
+        The acceptance thresholds of :class:`serpentail.Tolerances` [N m, m, -, rad].
+    max_changes : int
+        Active-set changes allowed.
+
+    Returns
+    -------
+    q : ndarray (2N,)
+    active : ndarray (C,) of bool
+    stop_sign : ndarray (2N,) of int64
+    ok : bool
+        Whether a point meeting every complementarity condition was found.
+    nit : int
+        Newton iterations spent.
+    """
+    active = active_in.copy()
+    stop_sign = stop_in.copy()
+    lim = params[13]
+    n_c, n_j = lcmd.shape[0], q.shape[0]
+    nit = 0
+    n_changes = 0
+    seen = np.zeros((max_changes + 2, n_c + n_j), dtype=np.int64)
+    n_seen = 0
+    while n_changes <= max_changes:
+        q_new, t_a, it, status, joint = newton_kernel(
+            q, active, stop_sign, lcmd, params, tol_eq, tol_len, 60
+        )
+        nit += it
+        if status == NEWTON_FAILED:
+            return q_new, active, stop_sign, False, nit
+        q = q_new
+        if status == NEWTON_HIT:
+            stop_sign[joint] = 1 if q[joint] > 0 else -1
+            n_changes += 1
+            continue
+        key = np.empty(n_c + n_j, dtype=np.int64)
+        for c in range(n_c):
+            key[c] = 1 if active[c] else 0
+        for j in range(n_j):
+            key[n_c + j] = stop_sign[j]
+        for s in range(n_seen):
+            if np.all(seen[s] == key):
+                return q, active, stop_sign, False, nit  # cycling
+        if n_seen < seen.shape[0]:
+            seen[n_seen] = key
+            n_seen += 1
+        energy, grad, hess, lengths, jac, blocks = evaluate_kernel(q, params, 1)
+        normals = _normals(jac, active, stop_sign)
+        n_a = int(np.sum(active))
+        stops = np.flatnonzero(stop_sign)
+        if normals.shape[0] > 0:
+            signed, _ = least_squares_kernel(np.ascontiguousarray(normals.T), -grad)
+            if np.min(signed) < -tol_mult:
+                lam, _ = multipliers_kernel(grad, normals)
+                bal = grad + normals.T @ lam
+                if _absmax(bal) > 0.05 * tol_eq:  # dependent normals may admit lam >= 0
+                    worst = int(np.argmin(signed))
+                    if worst < n_a:
+                        active[np.flatnonzero(active)[worst]] = False
+                    else:
+                        stop_sign[stops[worst - n_a]] = 0
+                    n_changes += 1
+                    continue
+        c_worst, excess = -1, -np.inf
+        for c in range(n_c):
+            if not active[c] and lengths[c] - lcmd[c] > excess:
+                excess, c_worst = lengths[c] - lcmd[c], c
+        if c_worst >= 0 and excess > tol_len:
+            active[c_worst] = True
+            n_changes += 1
+            continue
+        if _absmax(q) > lim + tol_limit:
+            return q, active, stop_sign, False, nit
+        return q, active, stop_sign, True, nit
+    return q, active, stop_sign, False, nit
+
+
+@njit(cache=True)
+def guess_active_set_kernel(q, lcmd, params, length_tol, limit_tol, prune):
+    """Active set read off a point: cables within ``length_tol`` of their command and
+    joints within ``limit_tol`` of a stop; with ``prune``, only those of them that carry
+    load in the non-negative least-squares balance of the gradient."""
+    lim = params[13]
+    energy, grad, hess, lengths, jac, blocks = evaluate_kernel(q, params, 1)
+    n_c, n_j = lcmd.shape[0], q.shape[0]
+    active = np.zeros(n_c, dtype=np.bool_)
+    stop_sign = np.zeros(n_j, dtype=np.int64)
+    for c in range(n_c):
+        active[c] = lengths[c] >= lcmd[c] - length_tol
+    for j in range(n_j):
+        if abs(q[j]) >= lim - limit_tol:
+            stop_sign[j] = 1 if q[j] > 0 else -1
+    if prune:
+        normals = _normals(jac, active, stop_sign)
+        if normals.shape[0] > 0:
+            lam = nnls_kernel(np.ascontiguousarray(normals.T), -grad, 50 * normals.shape[0])
+            act_idx = np.flatnonzero(active)
+            stops = np.flatnonzero(stop_sign)
+            for k in range(act_idx.shape[0]):
+                if lam[k] <= 0:
+                    active[act_idx[k]] = False
+            for k in range(stops.shape[0]):
+                if lam[act_idx.shape[0] + k] <= 0:
+                    stop_sign[stops[k]] = 0
+    return active, stop_sign
