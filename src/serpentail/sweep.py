@@ -26,8 +26,12 @@ from .design import TailDesign
 from .equilibrium import StaticEquilibrium, Tolerances
 from .errors import CommandError
 from .fileio import csv_text, write_atomic
+from .kernels import kernel_params
+from .kernels.sweep import warm_sweep_kernel
 from .kinematics import split_angles
+from .kkt import TENSION_RULES
 from .statics import solve_statics
+from .verification import equilibrium_from_check
 
 __all__ = ["SweepResult", "sweep", "METHODS", "PLANAR_TOL_DEG"]
 
@@ -208,6 +212,66 @@ class _Progress:
         sys.stderr.flush()
 
 
+def _warm_batch(design_list, lengths, start, previous, tolerances) -> list[StaticEquilibrium]:
+    """Steps ``start, start + 1, ...`` that share one design, each warm-started from the
+    last, in one compiled call (:func:`serpentail.kernels.sweep.warm_sweep_kernel`).
+
+    Returns the verified stable results of the leading steps; it stops at the first step
+    that the warm Newton iteration cannot finish with a verified stable equilibrium (the
+    caller solves that one with the full solver).
+    """
+    design = design_list[start]
+    stop = start
+    while stop < len(design_list) and design_list[stop] is design:
+        stop += 1
+    tol = tolerances or Tolerances()
+    tols = np.array(
+        [
+            tol.equilibrium_Nm,
+            tol.length_m,
+            tol.multiplier,
+            tol.limit_rad,
+            tol.strong_multiplier,
+            tol.stability,
+        ]
+    )
+    lcmds = np.ascontiguousarray(lengths[start:stop], dtype=float)
+    done, out = warm_sweep_kernel(
+        np.ascontiguousarray(previous.q, dtype=float),
+        np.asarray(previous.taut, dtype=np.bool_),
+        np.asarray(previous.stop_sign, dtype=np.int64),
+        lcmds,
+        kernel_params(design),
+        tols,
+        4 * (design.n_cables + design.n_joints),
+    )
+    q, taut, stops, tensions, reactions, res, margin, energy, lens, rule, nit, vec, rot = out
+    batch = []
+    for i in range(done):
+        result = equilibrium_from_check(
+            design,
+            lcmds[i],
+            q[i],
+            lens[i],
+            energy[i],
+            tensions[i],
+            taut[i],
+            stops[i],
+            reactions[i],
+            res[i],
+            margin[i],
+            (vec[0, i], vec[1, i], vec[2, i], vec[3, i], vec[4, i], vec[5, i], rot[i]),
+            tol,
+            nit=int(nit[i]),
+            note="converged (warm start)",
+            tension_rule=TENSION_RULES[int(rule[i])],
+        )
+        if not (result.success and result.stable):  # the kernel's verdict, re-read
+            break
+        batch.append(result)
+    return batch
+
+
 def sweep(
     designs: TailDesign | Sequence[TailDesign],
     lengths_m,
@@ -295,19 +359,31 @@ def sweep(
     results: list[StaticEquilibrium] = []
     warm_used = np.zeros(n_steps, dtype=bool)
     previous = None
-    for k in range(n_steps):
+    k = 0
+    while k < n_steps:
         d, lc = design_list[k], lengths[k]
-        res = None
         if continuation and previous is not None and previous.success:
+            if method == "exact":  # the batched compiled path, as far as it verifies
+                batch = _warm_batch(design_list, lengths, k, previous, tolerances)
+                results.extend(batch)
+                warm_used[k : k + len(batch)] = True
+                k += len(batch)
+                if batch:
+                    previous = batch[-1]
+                    bar.update(k)
+                    continue
             res = solve_statics(d, lc, previous, tolerances=tolerances, method=method)
             warm_used[k] = res.success
             if not res.success:
                 res = None
+        else:
+            res = None
         if res is None:
             res = solve_statics(d, lc, tolerances=tolerances, method=method)
         results.append(res)
         previous = res
-        bar.update(k + 1)
+        k += 1
+        bar.update(k)
     return SweepResult(
         parameter_name=parameter_name,
         parameter_unit=parameter_unit,
