@@ -46,6 +46,9 @@ MAX_NEWTON_STEP_RAD = 0.2
 #: Smallest reduced-Hessian eigenvalue accepted unshifted in a Newton step, relative to
 #: the largest.
 INERTIA_FLOOR_REL = 1e-8
+#: Weight of the constraint term in the augmented positive-definiteness test, relative to
+#: the largest Hessian diagonal over the largest squared constraint-normal norm.
+AUGMENTATION = 10.0
 #: Weight of length errors against moment errors in the KKT-residual merit [N].
 KAPPA_N = 100.0
 
@@ -71,6 +74,32 @@ def _inertia_shift(hl, z):
     w = np.linalg.eigvalsh(0.5 * (reduced + reduced.T))
     floor = INERTIA_FLOOR_REL * max(1.0, np.max(np.abs(w)))
     return 0.0 if w[0] > floor else floor - w[0]
+
+
+@njit(cache=True)
+def _augmented_is_positive_definite(hl, jaf):
+    """A sufficient test that ``hl`` is positive definite on the null space of ``jaf``:
+    ``hl + sigma jaf^T jaf`` has a Cholesky factor (then ``z^T hl z > 0`` for every ``z``
+    with ``jaf z = 0``; Finsler's lemma gives the converse for ``sigma`` large enough).
+    One Cholesky factorization instead of a null-space basis and a projected matrix; a
+    False answer only means that the exact test decides."""
+    nf, na = hl.shape[0], jaf.shape[0]
+    if nf == 0:
+        return True
+    big = 0.0
+    for f in range(nf):
+        big = max(big, abs(hl[f, f]))
+    rows = 0.0
+    for c in range(na):
+        s = 0.0
+        for f in range(nf):
+            s += jaf[c, f] * jaf[c, f]
+        rows = max(rows, s)
+    aug = hl.copy()
+    if na > 0 and rows > 0.0:
+        sigma = AUGMENTATION * max(big, 1e-300) / rows
+        aug += sigma * (jaf.T @ jaf)
+    return is_positive_definite_kernel(aug, INERTIA_FLOOR_REL * max(1.0, big))
 
 
 @njit(cache=True)
@@ -145,7 +174,6 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
     r1, r2 = _residual(grad, jac, lengths, lcmd, free_idx, act_idx, t_a)
     t_full = np.zeros(lcmd.shape[0])
     kkt = np.zeros((nf + na, nf + na))
-    z = np.zeros((nf, 0))
     for it in range(1, max_iter + 1):
         if _absmax(r1) <= 0.05 * tol_eq and _absmax(r2) <= 0.05 * tol_len:
             return q, t_a, it - 1, NEWTON_CONVERGED, -1
@@ -157,9 +185,10 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
         for f in range(nf):
             for g in range(nf):
                 hl[f, g] = hl_all[free_idx[f], free_idx[g]]
-        if True:  # refresh the null-space basis
-            z = null_space_kernel(jaf, nf)
-        shift = _inertia_shift(hl, z)
+        if _augmented_is_positive_definite(hl, jaf):
+            shift = 0.0  # the cheap sufficient test: no shift, the pure Newton step
+        else:
+            shift = _inertia_shift(hl, null_space_kernel(jaf, nf))
         kkt[:, :] = 0.0
         for f in range(nf):
             for g in range(nf):
