@@ -117,23 +117,10 @@ def null_space_kernel(a, n):
 
 
 @njit(cache=True)
-def solve_kernel(a, b):
-    """``x`` with ``a x = b`` for a square ``a``: Gaussian elimination with partial
-    pivoting, or, when a pivot is below 1e-13 of the largest entry (singular or nearly
-    so), the minimum-norm least-squares solution."""
+def _gauss(a, b, rel_pivot, scale):
+    """Gaussian elimination with partial pivoting; ``ok`` is False (and ``x`` undefined)
+    when a pivot is at most ``rel_pivot * scale``."""
     n = a.shape[0]
-    if n == 0:
-        return b.copy()
-    scale = 0.0
-    for i in range(n):
-        for j in range(n):
-            scale = max(scale, abs(a[i, j]))
-    if n > LAPACK_MIN_SIZE:  # LAPACK's LU; a solution that blows up means near-singular
-        x = np.linalg.solve(a, b)
-        big_x = np.max(np.abs(x))
-        if np.all(np.isfinite(x)) and scale * big_x <= 1e8 * np.max(np.abs(b)):
-            return x
-        return _solve_ls(a, b, EPS * n)
     m = a.copy()
     x = b.copy()
     for k in range(n):
@@ -141,8 +128,8 @@ def solve_kernel(a, b):
         for i in range(k + 1, n):
             if abs(m[i, k]) > abs(m[p, k]):
                 p = i
-        if abs(m[p, k]) <= 1e-13 * scale:
-            return _solve_ls(a, b, EPS * n)
+        if abs(m[p, k]) <= rel_pivot * scale:
+            return x, False
         if p != k:
             for j in range(n):
                 m[k, j], m[p, j] = m[p, j], m[k, j]
@@ -158,7 +145,30 @@ def solve_kernel(a, b):
         for j in range(k + 1, n):
             s -= m[k, j] * x[j]
         x[k] = s / m[k, k]
-    return x
+    return x, True
+
+
+@njit(cache=True)
+def solve_kernel(a, b):
+    """``x`` with ``a x = b`` for a square ``a``: Gaussian elimination with partial
+    pivoting (LAPACK above :data:`LAPACK_MIN_SIZE`), or, when the system is singular or
+    nearly so (a pivot below 1e-13 of the largest entry; a LAPACK solution that blows
+    up), the minimum-norm least-squares solution."""
+    n = a.shape[0]
+    if n == 0:
+        return b.copy()
+    scale = 0.0
+    for i in range(n):
+        for j in range(n):
+            scale = max(scale, abs(a[i, j]))
+    if n > LAPACK_MIN_SIZE:
+        x = np.linalg.solve(a, b)
+        big_x = np.max(np.abs(x))
+        if np.all(np.isfinite(x)) and scale * big_x <= 1e8 * np.max(np.abs(b)):
+            return x
+        return _solve_ls(a, b, EPS * n)
+    x, ok = _gauss(a, b, 1e-13, scale)
+    return x if ok else _solve_ls(a, b, EPS * n)
 
 
 @njit(cache=True)
@@ -199,31 +209,7 @@ def _independent_ls(a, b):
     scale = 0.0
     for i in range(n):
         scale = max(scale, g[i, i])
-    m = g.copy()
-    x = a.T @ b
-    for k in range(n):
-        p = k
-        for i in range(k + 1, n):
-            if abs(m[i, k]) > abs(m[p, k]):
-                p = i
-        if abs(m[p, k]) <= 1e-10 * scale:
-            return x, False
-        if p != k:
-            for j in range(n):
-                m[k, j], m[p, j] = m[p, j], m[k, j]
-            x[k], x[p] = x[p], x[k]
-        for i in range(k + 1, n):
-            f = m[i, k] / m[k, k]
-            if f != 0.0:
-                for j in range(k, n):
-                    m[i, j] -= f * m[k, j]
-                x[i] -= f * x[k]
-    for k in range(n - 1, -1, -1):
-        s = x[k]
-        for j in range(k + 1, n):
-            s -= m[k, j] * x[j]
-        x[k] = s / m[k, k]
-    return x, True
+    return _gauss(g, a.T @ b, 1e-10, scale)
 
 
 @njit(cache=True)
