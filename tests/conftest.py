@@ -14,6 +14,18 @@ import pytest
 
 from serpentail import Segment, TailDesign
 
+
+def pytest_sessionstart(session):
+    """Compile the numba kernels (or load them from the disk cache) before any test, so
+    that no test's output depends on whether it ran first (the CLI prints a note while
+    it compiles)."""
+    import serpentail as st
+
+    d = TailDesign.paper()
+    cmds = [st.cable_lengths(d, st.uniform_bend(d, [b, b], [0, 0])) for b in (0.0, 0.1, 0.2)]
+    st.sweep(d, cmds)
+    st.solve_statics(d, [0.18, 0.24, 0.24, 0.42, 0.48, 0.48])  # infeasible: the slow phases
+
 #: Seed of the ``rng`` fixture.
 SEED = 20240611
 

@@ -406,3 +406,16 @@ def test_interrupt_exit_130_without_traceback(monkeypatch, capsys):
     captured = capsys.readouterr()
     assert captured.err.strip() == "serpentail: interrupted"
     assert json.loads(captured.out)["error"]["kind"] == "interrupted"
+
+
+def test_first_run_note_while_the_kernels_compile(monkeypatch, capsys):
+    """Before the kernels are cached, the CLI says why the first run takes a minute."""
+    import serpentail.cli as cli
+
+    monkeypatch.setattr(cli, "compiled_on_disk", lambda: False)
+    assert main(["solve"]) == 0
+    err = capsys.readouterr().err
+    assert err.strip() == cli.FIRST_RUN_NOTE
+    monkeypatch.setattr(cli, "compiled_on_disk", lambda: True)
+    assert main(["solve"]) == 0
+    assert capsys.readouterr().err == ""

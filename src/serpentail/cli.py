@@ -24,8 +24,15 @@ from .cables import cable_lengths, straight_cable_lengths
 from .design import TailDesign
 from .equilibrium import StaticEquilibrium
 from .errors import CommandError, InfeasibleCommandError, SerpentailError, SolverError
+from .kernels import compiled_on_disk
 from .kinematic_model import uniform_bend
 from .statics import require_success, solve_statics
+
+#: Printed on stderr before the first command after installation (docs/performance.md).
+FIRST_RUN_NOTE = (
+    "serpentail: compiling the numerical kernels on first use (about a minute; they are "
+    "cached on disk, later runs start in about a second)"
+)
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_NO_EQUILIBRIUM, EXIT_UNSTABLE = 0, 1, 2, 3, 4
 EXIT_INFEASIBLE, EXIT_SINGULAR, EXIT_INTERRUPTED = 5, 6, 130
@@ -48,7 +55,7 @@ EXIT_CODES: dict[str, int] = {
 #: ``NAME``, ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int`` (an exit code);
 #: it raises :class:`SerpentailError` subclasses for bad input or failed solves, which
 #: :func:`main` turns into one-line messages and exit codes.
-SUBCOMMAND_MODULES: tuple[str, ...] = ("cli_reproduce", "cli_sweep", "cli_mjcf")
+SUBCOMMAND_MODULES: tuple[str, ...] = ("cli_reproduce", "cli_sweep", "cli_mjcf", "cli_bench")
 
 
 class _InputError(Exception):
@@ -273,6 +280,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             if args.command is None:
                 parser.print_help()
                 return EXIT_INPUT
+            if args.command != "design" and compiled_on_disk() is False:
+                print(FIRST_RUN_NOTE, file=sys.stderr)
             return _run(args)
     except BrokenPipeError:  # e.g. `serpentail solve --json | head`: not an error of ours
         import os

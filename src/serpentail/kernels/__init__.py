@@ -11,6 +11,24 @@ compiled on first use and cached on disk (``cache=True``), so only the very firs
 after installation pays the compilation.
 """
 
+from pathlib import Path
+
 from .params import KernelParams, kernel_params
 
-__all__ = ["KernelParams", "kernel_params"]
+__all__ = ["KernelParams", "kernel_params", "compiled_on_disk"]
+
+
+def compiled_on_disk() -> bool | None:
+    """Whether the kernels' compiled code is cached next to them (True), not yet (False),
+    or unknown (None: the package directory is read-only, so numba caches elsewhere)."""
+    cache = Path(__file__).parent / "__pycache__"
+    if any(cache.glob("newton.active_set_kernel-*.nbi")):
+        return True
+    try:
+        cache.mkdir(exist_ok=True)
+        probe = cache / ".serpentail-write-probe"
+        probe.touch()
+        probe.unlink()
+    except OSError:
+        return None
+    return False
