@@ -53,7 +53,7 @@ from .errors import (
     UnstableEquilibriumError,
 )
 from .feasibility import FEASIBILITY_TOL_M, check_feasibility, describe, least_violation
-from .kernels import kernel_params
+from .kernels import blas_threads_for, kernel_params
 from .kernels.guess import uniform_bend_guess_kernel
 from .kkt import constraint_normals, multipliers
 from .potential import Evaluation, evaluate
@@ -358,6 +358,14 @@ def solve_statics(
             )
     if not isinstance(max_saddle_escapes, (int, np.integer)) or max_saddle_escapes < 0:
         raise CommandError(f"max_saddle_escapes = {max_saddle_escapes!r}: must be an integer >= 0")
+    with blas_threads_for(design.n_joints):
+        return _solve_checked(
+            design, lcmd, q0, warm, tol, require_stable, max_saddle_escapes
+        )
+
+
+def _solve_checked(design, lcmd, q0, warm, tol, require_stable, max_saddle_escapes):
+    """Fast path, feasibility, the full sequence and the verdict (see the module)."""
     fast = _fast_path(design, lcmd, q0, warm, tol, require_stable)
     if fast is not None:
         return fast

@@ -26,7 +26,7 @@ from .design import TailDesign
 from .equilibrium import StaticEquilibrium, Tolerances
 from .errors import CommandError
 from .fileio import csv_text, write_atomic
-from .kernels import kernel_params
+from .kernels import blas_threads_for, kernel_params
 from .kernels.sweep import warm_sweep_kernel
 from .kinematics import split_angles
 from .kkt import TENSION_RULES
@@ -236,15 +236,16 @@ def _warm_batch(design_list, lengths, start, previous, tolerances) -> list[Stati
         ]
     )
     lcmds = np.ascontiguousarray(lengths[start:stop], dtype=float)
-    done, out = warm_sweep_kernel(
-        np.ascontiguousarray(previous.q, dtype=float),
-        np.asarray(previous.taut, dtype=np.bool_),
-        np.asarray(previous.stop_sign, dtype=np.int64),
-        lcmds,
-        kernel_params(design),
-        tols,
-        4 * (design.n_cables + design.n_joints),
-    )
+    with blas_threads_for(design.n_joints):
+        done, out = warm_sweep_kernel(
+            np.ascontiguousarray(previous.q, dtype=float),
+            np.asarray(previous.taut, dtype=np.bool_),
+            np.asarray(previous.stop_sign, dtype=np.int64),
+            lcmds,
+            kernel_params(design),
+            tols,
+            4 * (design.n_cables + design.n_joints),
+        )
     q, taut, stops, tensions, reactions, res, margin, energy, lens, rule, nit, vec, rot = out
     batch = []
     for i in range(done):

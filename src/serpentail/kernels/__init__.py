@@ -11,11 +11,35 @@ compiled on first use and cached on disk (``cache=True``), so only the very firs
 after installation pays the compilation.
 """
 
+import contextlib
+import functools
 from pathlib import Path
 
+from .linalg import LAPACK_MIN_SIZE
 from .params import KernelParams, kernel_params
 
-__all__ = ["KernelParams", "kernel_params", "compiled_on_disk"]
+__all__ = ["KernelParams", "kernel_params", "compiled_on_disk", "blas_threads_for"]
+
+
+@functools.cache
+def _blas_controller():
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()  # the BLAS libraries loaded by numpy, scipy and numba
+
+
+def blas_threads_for(n_joints: int):
+    """Context in which a solve of ``n_joints`` joints runs: BLAS limited to one thread
+    when the kernels call LAPACK (more than :data:`LAPACK_MIN_SIZE` joints), else
+    nothing.
+
+    The matrices are too small for BLAS threads to pay: on a loaded 2-core machine
+    OpenBLAS threads made a 2 x 48-subsegment solve 100 times slower
+    (docs/performance.md).  The limit is set for the solve only and then restored.
+    """
+    if n_joints <= LAPACK_MIN_SIZE:
+        return contextlib.nullcontext()
+    return _blas_controller().limit(limits=1, user_api="blas")
 
 
 def compiled_on_disk() -> bool | None:
