@@ -54,10 +54,11 @@ from .errors import (
 )
 from .feasibility import FEASIBILITY_TOL_M, check_feasibility, describe, least_violation
 from .kernels import blas_threads_for, kernel_params
+from .kernels.check import finish_kernel
 from .kernels.guess import uniform_bend_guess_kernel
-from .kkt import constraint_normals, multipliers
+from .kkt import TENSION_RULES
 from .potential import Evaluation, evaluate
-from .verification import verify
+from .verification import equilibrium_from_check, verify
 
 __all__ = ["Tolerances", "Residuals", "StaticEquilibrium", "solve_statics", "require_success"]
 
@@ -229,28 +230,36 @@ def _local_solve(design, lcmd, q0, tol, warm: Candidate | None = None):
 
 
 def _build(design, lcmd, cand: Candidate, tol: Tolerances, nit: int, note: str):
-    ev = evaluate(design, cand.q)
-    normals = constraint_normals(ev.jac, cand.active, cand.stop_sign)
-    lam, rule = multipliers(ev.grad, normals)
-    n_a = int(cand.active.sum())
-    tensions = np.zeros(design.n_cables)
-    tensions[cand.active] = lam[:n_a]
-    reactions = np.zeros(design.n_joints)
-    reactions[np.flatnonzero(cand.stop_sign)] = lam[n_a:]
-    return verify(
+    """The verified result of a converged candidate, and its least-curvature direction:
+    tensions and stop reactions from the KKT multipliers, then the self-check
+    (:func:`serpentail.kernels.check.finish_kernel`, the compiled :func:`verify`)."""
+    energy, lengths, tensions, reactions, rule, res, margin, direction, loads = finish_kernel(
+        np.ascontiguousarray(cand.q, dtype=float),
+        np.ascontiguousarray(lcmd, dtype=float),
+        np.asarray(cand.active, dtype=np.bool_),
+        np.asarray(cand.stop_sign, dtype=np.int64),
+        kernel_params(design),
+        tol.strong_multiplier,
+    )
+    result = equilibrium_from_check(
         design,
         lcmd,
         cand.q,
-        ev,
+        lengths,
+        energy,
         tensions,
         cand.active,
         cand.stop_sign,
         reactions,
+        res,
+        margin,
+        loads,
         tol,
         nit=nit,
         note=note,
-        tension_rule=rule,
+        tension_rule=TENSION_RULES[int(rule)],
     )
+    return result, direction
 
 
 def _initial_guess(design: TailDesign, lcmd: np.ndarray) -> np.ndarray:

@@ -11,11 +11,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .energy import lagrangian_hessian_kernel
-from .linalg import reduced_hessian_margin_kernel
+from .energy import evaluate_kernel, lagrangian_hessian_kernel
+from .linalg import multipliers_kernel, reduced_hessian_margin_kernel
 from .loads import loads_kernel
 
-__all__ = ["check_kernel"]
+__all__ = ["check_kernel", "finish_kernel"]
 
 
 @njit(cache=True)
@@ -88,3 +88,65 @@ def check_kernel(
     if np.isnan(np.sum(moments)) or np.isnan(np.sum(lengths)) or np.isnan(np.sum(q)):
         res[0] = np.nan
     return res, margin, direction, (f_base, m_base, f_j1, m_j1, com, tip_p, tip_r)
+
+
+@njit(cache=True)
+def finish_kernel(q, lcmd, taut, stop_sign, params, strong):
+    """A converged candidate's tensions and stop reactions (the rule of
+    :func:`.linalg.multipliers_kernel`), then :func:`check_kernel`.
+
+    Parameters
+    ----------
+    q : ndarray (2N,)
+    lcmd : ndarray (C,)
+    taut : ndarray (C,) of bool
+    stop_sign : ndarray (2N,) of int64
+    params : KernelParams
+    strong : float
+
+    Returns
+    -------
+    energy : float
+    lengths : ndarray (C,)
+    tensions : ndarray (C,)
+    reactions : ndarray (2N,)
+    rule : int
+    residuals, margin, direction, loads
+        As :func:`check_kernel`.
+    """
+    n_c, n_j = lcmd.shape[0], q.shape[0]
+    energy, grad, hess, lengths, jac, blocks = evaluate_kernel(q, params, 2)
+    n_a = 0
+    for c in range(n_c):
+        if taut[c]:
+            n_a += 1
+    n_s = 0
+    for j in range(n_j):
+        if stop_sign[j] != 0:
+            n_s += 1
+    normals = np.zeros((n_a + n_s, n_j))
+    r = 0
+    for c in range(n_c):
+        if taut[c]:
+            normals[r, :] = jac[c, :]
+            r += 1
+    for j in range(n_j):
+        if stop_sign[j] != 0:
+            normals[r, j] = stop_sign[j]
+            r += 1
+    lam, rule = multipliers_kernel(grad, normals)
+    tensions = np.zeros(n_c)
+    reactions = np.zeros(n_j)
+    r = 0
+    for c in range(n_c):
+        if taut[c]:
+            tensions[c] = lam[r]
+            r += 1
+    for j in range(n_j):
+        if stop_sign[j] != 0:
+            reactions[j] = lam[r]
+            r += 1
+    res, margin, direction, loads = check_kernel(
+        q, lcmd, tensions, taut, stop_sign, reactions, hess, blocks, lengths, jac, params, strong
+    )
+    return energy, lengths, tensions, reactions, rule, res, margin, direction, loads

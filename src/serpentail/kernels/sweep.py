@@ -12,10 +12,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .check import check_kernel
-from .energy import evaluate_kernel
-from .linalg import multipliers_kernel
-from .newton import _normals, active_set_kernel
+from .check import finish_kernel
+from .newton import active_set_kernel
 
 __all__ = ["warm_sweep_kernel"]
 
@@ -83,23 +81,8 @@ def warm_sweep_kernel(q0, active0, stop0, lcmds, params, tols, max_changes):
                 q_all, taut_all, stop_all, t_all, mu_all, res_all, margin_all, energy_all,
                 len_all, rule_all, nit_all, vec_all, rot_all,
             )
-        energy, grad, hess, lengths, jac, blocks = evaluate_kernel(q_new, params, 2)
-        normals = _normals(jac, act_new, stop_new)
-        lam, rule = multipliers_kernel(grad, normals)
-        tensions = np.zeros(n_c)
-        reactions = np.zeros(n_j)
-        r = 0
-        for c in range(n_c):
-            if act_new[c]:
-                tensions[c] = lam[r]
-                r += 1
-        for j in range(n_j):
-            if stop_new[j] != 0:
-                reactions[j] = lam[r]
-                r += 1
-        res, margin, _, loads = check_kernel(
-            q_new, lcmd, tensions, act_new, stop_new, reactions, hess, blocks, lengths, jac,
-            params, strong,
+        energy, lengths, tensions, reactions, rule, res, margin, _, loads = finish_kernel(
+            q_new, lcmd, act_new, stop_new, params, strong
         )
         passed = (
             res[0] <= tol_eq
