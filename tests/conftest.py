@@ -26,6 +26,7 @@ def pytest_sessionstart(session):
     st.sweep(d, cmds)
     st.solve_statics(d, [0.18, 0.24, 0.24, 0.42, 0.48, 0.48])  # infeasible: the slow phases
 
+
 #: Seed of the ``rng`` fixture.
 SEED = 20240611
 

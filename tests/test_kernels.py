@@ -189,9 +189,7 @@ def test_batched_sweep_results_pass_the_numpy_force_recursion(paper):
     res = st.sweep(paper, cmds)
     for eq, cmd in zip(res.results, cmds, strict=True):
         moments = joint_moments(paper, eq.q, eq.tensions_N)
-        np.testing.assert_allclose(
-            moments - eq.stop_sign * eq.stop_reactions_Nm, 0.0, atol=1e-8
-        )
+        np.testing.assert_allclose(moments - eq.stop_sign * eq.stop_reactions_Nm, 0.0, atol=1e-8)
         lengths = st.cable_lengths(paper, eq.q)
         np.testing.assert_allclose(lengths[eq.taut], cmd[eq.taut], atol=1e-10)
         assert np.all(lengths[~eq.taut] <= cmd[~eq.taut] + 1e-10)

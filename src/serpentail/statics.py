@@ -368,9 +368,7 @@ def solve_statics(
     if not isinstance(max_saddle_escapes, (int, np.integer)) or max_saddle_escapes < 0:
         raise CommandError(f"max_saddle_escapes = {max_saddle_escapes!r}: must be an integer >= 0")
     with blas_threads_for(design.n_joints):
-        return _solve_checked(
-            design, lcmd, q0, warm, tol, require_stable, max_saddle_escapes
-        )
+        return _solve_checked(design, lcmd, q0, warm, tol, require_stable, max_saddle_escapes)
 
 
 def _solve_checked(design, lcmd, q0, warm, tol, require_stable, max_saddle_escapes):
@@ -408,6 +406,7 @@ def _fast_path(design, lcmd, q0, warm, tol, require_stable) -> StaticEquilibrium
     otherwise None, and the caller runs the full sequence (feasibility, descent phases,
     saddle escapes), which repeats these attempts as its first step.
     """
+
     def attempts():
         if warm is not None:
             yield warm.q, warm.active, warm.stop_sign, "warm start"

@@ -78,8 +78,19 @@ def warm_sweep_kernel(q0, active0, stop0, lcmds, params, tols, max_changes):
         )
         if not ok:
             return k, (
-                q_all, taut_all, stop_all, t_all, mu_all, res_all, margin_all, energy_all,
-                len_all, rule_all, nit_all, vec_all, rot_all,
+                q_all,
+                taut_all,
+                stop_all,
+                t_all,
+                mu_all,
+                res_all,
+                margin_all,
+                energy_all,
+                len_all,
+                rule_all,
+                nit_all,
+                vec_all,
+                rot_all,
             )
         energy, lengths, tensions, reactions, rule, res, margin, _, loads = finish_kernel(
             q_new, lcmd, act_new, stop_new, params, strong
@@ -95,8 +106,19 @@ def warm_sweep_kernel(q0, active0, stop0, lcmds, params, tols, max_changes):
         )
         if not passed:
             return k, (
-                q_all, taut_all, stop_all, t_all, mu_all, res_all, margin_all, energy_all,
-                len_all, rule_all, nit_all, vec_all, rot_all,
+                q_all,
+                taut_all,
+                stop_all,
+                t_all,
+                mu_all,
+                res_all,
+                margin_all,
+                energy_all,
+                len_all,
+                rule_all,
+                nit_all,
+                vec_all,
+                rot_all,
             )
         q_all[k] = q_new
         taut_all[k] = act_new
@@ -119,6 +141,17 @@ def warm_sweep_kernel(q0, active0, stop0, lcmds, params, tols, max_changes):
         rot_all[k] = tip_r
         q, active, stop_sign = q_new, act_new, stop_new
     return n_steps, (
-        q_all, taut_all, stop_all, t_all, mu_all, res_all, margin_all, energy_all,
-        len_all, rule_all, nit_all, vec_all, rot_all,
+        q_all,
+        taut_all,
+        stop_all,
+        t_all,
+        mu_all,
+        res_all,
+        margin_all,
+        energy_all,
+        len_all,
+        rule_all,
+        nit_all,
+        vec_all,
+        rot_all,
     )
