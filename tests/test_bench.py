@@ -8,14 +8,16 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from serpentail import benchmark
-from serpentail.benchmark import MUJOCO_SKIP_MESSAGE, BenchConfig, fit_exponent
+from serpentail.benchmark import MUJOCO_SKIP_MESSAGE, BenchConfig, BusyLoops, fit_exponent
 from serpentail.cli import main
 
 
@@ -45,7 +47,9 @@ def test_quick_run_prints_every_table(quick_report):
     proc, _ = quick_report
     for text in ("| method", "serpentail cold", "SLSQP-FD", "## Scaling", "n_joints^p",
                  "## Agreement", "## Machine", "ratio", "Why refine", "| bent ms",
-                 "| straight ms", "## Profile", "## Compiled kernels", "Python share"):  # fmt: skip
+                 "| straight ms", "## Profile", "## Compiled kernels", "Python share",
+                 "CPU contention: none added (--busy 0)", "BLAS limited to one thread",
+                 "blas pools"):  # fmt: skip
         assert text in proc.stdout
     assert "bench:" in proc.stderr  # progress lines go to stderr
 
@@ -53,9 +57,14 @@ def test_quick_run_prints_every_table(quick_report):
 def test_quick_json_has_every_section(quick_report):
     _, rep = quick_report
     for key in ("config", "machine", "first_call_ms", "methods", "baseline_case", "scaling",
-                "agreement", "skipped", "wall_s"):  # fmt: skip
+                "agreement", "skipped", "wall_s", "busy"):  # fmt: skip
         assert key in rep
     assert rep["config"]["quick"] is True
+    assert rep["config"]["busy"] == 0 and rep["busy"]["processes"] == 0 and not rep["busy"]["pids"]
+    blas = rep["scaling"]["blas_limit"]
+    assert blas["n_joints"] == 24 and not blas["limited"]  # 2 x 6: below LAPACK_MIN_SIZE
+    assert blas["threads_inside"] == blas["threads_outside"] and blas["median_us"] > 0
+    assert rep["scaling"]["limited_sizes"] == []
     methods = rep["methods"]
     for key in ("serpentail_cold", "serpentail_warm_sweep", "serpentail_warm_loop", "slsqp_fd"):
         m = methods[key]
@@ -200,6 +209,55 @@ def test_bad_repeats_is_a_one_line_input_error(capsys):
     assert len(err) == 1 and "--repeats" in err[0]
 
 
+@pytest.mark.parametrize("busy", ["-1", "65"])
+def test_bad_busy_is_a_one_line_input_error(capsys, busy):
+    assert main(["bench", "--busy", busy]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--busy" in err[0]
+    with pytest.raises(benchmark.CommandError):
+        BenchConfig(busy=int(busy))
+
+
+def _gone(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+def test_busy_run_records_n_and_leaves_no_helper(monkeypatch, capsys, tmp_path):
+    tiny = BenchConfig.quick_config(scaling_subsegments=(3,), sweep_to_deg=0.2, fresh_process=False)
+    monkeypatch.setattr(
+        benchmark.BenchConfig, "quick_config", classmethod(lambda cls, **kw: replace(tiny, **kw))
+    )
+    out = tmp_path / "busy.json"
+    argv = ["bench", "--quick", "--no-mujoco", "--no-baseline", "--busy", "1", "--json", str(out)]
+    assert main(argv) == 0
+    stdout = capsys.readouterr().out
+    assert "# serpentail bench --quick --busy 1" in stdout
+    assert "CPU contention (--busy 1): 1 busy-loop helper" in stdout
+    rep = json.loads(out.read_text(encoding="utf-8"))
+    assert rep["config"]["busy"] == 1 and rep["scaling"]["busy"] == 1
+    busy = rep["busy"]
+    assert busy["processes"] == 1 and busy["during"] == "scaling" and len(busy["pids"]) == 1
+    assert busy["wall_s"] > 0
+    assert all(_gone(pid) for pid in busy["pids"])  # stopped and reaped
+
+
+def test_busy_loops_spin_and_stop_on_keyboard_interrupt():
+    with pytest.raises(KeyboardInterrupt):
+        with BusyLoops(2) as busy:
+            assert len(busy.pids) == 2 and all(p.poll() is None for p in busy.procs)
+            raise KeyboardInterrupt
+    assert all(p.poll() is not None for p in busy.procs)
+    assert all(_gone(pid) for pid in busy.pids)
+    assert busy.summary()["processes"] == 2
+    with BusyLoops(0) as none:  # starts nothing
+        assert none.procs == []
+    assert none.summary()["processes"] == 0
+
+
 def test_time_cases_counts_an_exception_as_a_failure():
     case = benchmark.baseline_case()
 
@@ -218,7 +276,8 @@ def test_quick_profile_times_every_kernel(quick_report):
     _, rep = quick_report
     kb = rep["kernel_breakdown"]
     names = {r["kernel"] for r in kb["kernels"]}
-    for name in ("evaluate_kernel", "loads_kernel", "check_kernel", "multipliers_kernel",
+    for name in ("evaluate_kernel", "loads_kernel", "check_kernel", "finish_kernel",
+                 "multipliers_kernel",
                  "null_space_kernel", "reduced_hessian_margin_kernel",
                  "uniform_bend_guess_kernel", "newton_kernel", "active_set_kernel",
                  "warm_sweep_kernel"):  # fmt: skip

@@ -22,7 +22,11 @@ on the same cases and in the same process:
 
 With ``--profile``, also a cProfile of cold solves (:func:`profile_cold_solves`) and the
 time of each compiled kernel called on its own (:func:`kernel_breakdown`), which cProfile
-cannot see inside.
+cannot see inside.  With ``busy = N`` (``--busy N``), N busy-loop helper processes
+(:class:`BusyLoops`) load the CPU during the scaling section only: the scaling under CPU
+contention; solves of more than 40 joints run with BLAS limited to one thread
+(:func:`serpentail.kernels.blas_threads_for`), whose cost :func:`blas_limit_overhead`
+measures.
 
 :func:`format_report` turns the report (a JSON-ready ``dict``) into the tables that the
 command prints.  Nothing here asserts a time: the numbers are measured, never expected.
@@ -30,6 +34,7 @@ command prints.  Nothing here asserts a time: the numbers are measured, never ex
 
 from __future__ import annotations
 
+import contextlib
 import cProfile
 import gc
 import importlib
@@ -54,6 +59,7 @@ from . import __version__
 from .cables import cable_lengths, check_cable_lengths, straight_cable_lengths
 from .design import TailDesign
 from .errors import CommandError
+from .kernels.linalg import LAPACK_MIN_SIZE
 from .kinematic_model import solve_kinematic, uniform_bend
 from .kkt import constraint_normals, multipliers, reduced_hessian_margin
 from .potential import evaluate, potential_energy
@@ -67,7 +73,9 @@ __all__ = [
     "Timings",
     "BaselineResult",
     "Raised",
+    "BusyLoops",
     "MUJOCO_SKIP_MESSAGE",
+    "MAX_BUSY",
     "section5_cases",
     "baseline_case",
     "fine_parallel_study",
@@ -82,6 +90,7 @@ __all__ = [
     "agreement",
     "mirror_cables",
     "fit_exponent",
+    "blas_limit_overhead",
     "machine_info",
     "profile_cold_solves",
     "kernel_breakdown",
@@ -133,6 +142,20 @@ BASELINE_ACTIVE_TOL = 1e-6
 BASELINE_STRONG_MULTIPLIER = 1e-8
 #: Reduced-Hessian margin above which the SLSQP-FD end point is a minimum [N m/rad^2].
 BASELINE_STABILITY = 1e-9
+#: Most busy-loop helper processes ``--busy`` starts.
+MAX_BUSY = 64
+#: The busy-loop helper of :class:`BusyLoops`: says it is running, then spins; it checks
+#: every few milliseconds that the process that started it is still its parent and exits
+#: by itself when it is not (so no helper keeps a core busy after a killed benchmark).
+BUSY_LOOP = (
+    "import os, sys\n"
+    "parent = os.getppid()\n"
+    "sys.stdout.write('spinning\\n')\n"
+    "sys.stdout.flush()\n"
+    "while os.getppid() == parent:\n"
+    "    for _ in range(100000):\n"
+    "        pass\n"
+)
 #: The quick run's Section 5 cases: (study, step index).
 QUICK_CASES = (("parallel", 0), ("parallel", 3), ("antagonistic", 3))
 
@@ -171,6 +194,9 @@ class BenchConfig:
     raise_errors : bool
         Let an exception of a method propagate (``--debug``) instead of counting it as
         that case's failure.
+    busy : int
+        Busy-loop helper processes (:class:`BusyLoops`) that load the CPU during the
+        scaling section only (``--busy N``): the scaling under CPU contention.
     """
 
     repeats: int = 5
@@ -188,12 +214,20 @@ class BenchConfig:
     profile: bool = False
     profile_solves: int = 200
     raise_errors: bool = False
+    busy: int = 0
 
     def __post_init__(self) -> None:
         for key in ("repeats", "baseline_repeats", "mujoco_repeats", "profile_solves"):
             value = getattr(self, key)
             if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < 1:
                 raise CommandError(f"{key} = {value!r}: need an integer >= 1")
+        busy = self.busy
+        if (
+            not isinstance(busy, (int, np.integer))
+            or isinstance(busy, bool)
+            or not 0 <= busy <= MAX_BUSY
+        ):
+            raise CommandError(f"busy = {busy!r}: need an integer from 0 to {MAX_BUSY}")
         if not self.scaling_subsegments or min(self.scaling_subsegments) < 1:
             raise CommandError(
                 f"scaling_subsegments = {self.scaling_subsegments!r}: need integers >= 1"
@@ -842,6 +876,126 @@ def fit_exponent(sizes, seconds) -> float:
     return float(slope)
 
 
+# ---------------------------------------------------------------------------- contention
+def _cpu_seconds(pid: int) -> float | None:
+    """User + system CPU time of a running process [s] (Linux ``/proc``), or None."""
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as fh:
+            fields = fh.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError, AttributeError):
+        return None
+
+
+def _load_average() -> list[float] | None:
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (AttributeError, OSError):
+        return None
+
+
+class BusyLoops:
+    """``n`` busy-loop helper processes for the duration of a ``with`` block.
+
+    Each helper is a new interpreter running :data:`BUSY_LOOP`; entering the block
+    returns once every helper is spinning.  Leaving it (normally, on an exception or on
+    :class:`KeyboardInterrupt`) stops them: ``terminate()``, then ``kill()`` after
+    ``timeout_s``, and reaps every one, so none is left behind.  A helper whose parent is
+    killed outright exits by itself within milliseconds.  ``n = 0`` starts nothing.
+
+    After the block, :meth:`summary` tells how much CPU each helper used (Linux: from
+    ``/proc``), which shows that the contention was real.
+
+    Attributes
+    ----------
+    n : int
+    procs : list of subprocess.Popen
+        The helpers (stopped and reaped after the block).
+    pids : list of int
+    """
+
+    def __init__(self, n: int, timeout_s: float = 5.0):
+        if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 0:
+            raise CommandError(f"busy = {n!r}: need an integer >= 0")
+        self.n = int(n)
+        self.timeout_s = timeout_s
+        self.procs: list[subprocess.Popen] = []
+        self._t0 = self._t1 = None
+        self._cpu0: list[float | None] = []
+        self._cpu: list[float | None] = []
+        self._load: list = [None, None]
+
+    @property
+    def pids(self) -> list[int]:
+        return [p.pid for p in self.procs]
+
+    def __enter__(self) -> BusyLoops:
+        try:
+            for _ in range(self.n):
+                self.procs.append(
+                    subprocess.Popen(
+                        [sys.executable, "-S", "-c", BUSY_LOOP],
+                        stdin=subprocess.DEVNULL,
+                        stdout=subprocess.PIPE,
+                        stderr=subprocess.DEVNULL,
+                        text=True,
+                    )
+                )
+            for proc in self.procs:
+                if proc.stdout.readline().strip() != "spinning":
+                    raise RuntimeError(f"busy-loop helper {proc.pid} did not start")
+        except BaseException:
+            self.stop()
+            raise
+        self._cpu0 = [_cpu_seconds(p.pid) for p in self.procs]
+        self._load[0] = _load_average()
+        self._t0 = time.perf_counter()
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        self.stop()
+        return False
+
+    def stop(self) -> None:
+        """Stop and reap every helper (idempotent); record their CPU time first."""
+        if self._t0 is not None and self._t1 is None:
+            self._t1 = time.perf_counter()
+            self._cpu = [
+                None if (a is None or b is None) else b - a
+                for a, b in zip(self._cpu0, [_cpu_seconds(p.pid) for p in self.procs], strict=True)
+            ]
+            self._load[1] = _load_average()
+        for proc in self.procs:
+            if proc.poll() is None:
+                with contextlib.suppress(OSError):
+                    proc.terminate()
+        for proc in self.procs:
+            try:
+                proc.wait(timeout=self.timeout_s)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+            if proc.stdout is not None:
+                proc.stdout.close()
+
+    def summary(self) -> dict:
+        """``processes``, ``pids``, ``wall_s`` of the block, each helper's ``cpu_s`` and
+        ``core_share`` (CPU time / wall time; None where unknown), the load average at the
+        block's start and end."""
+        wall = None if self._t0 is None or self._t1 is None else self._t1 - self._t0
+        shares = [None if (c is None or not wall) else c / wall for c in self._cpu]
+        return {
+            "processes": self.n,
+            "pids": self.pids,
+            "during": "scaling",
+            "wall_s": wall,
+            "cpu_s": list(self._cpu),
+            "core_share": shares,
+            "load_average_start": self._load[0],
+            "load_average_end": self._load[1],
+        }
+
+
 # ---------------------------------------------------------------------------- machine
 def _cpu_model() -> str:
     try:
@@ -902,16 +1056,75 @@ def _blas() -> str | None:
     return f"{blas.get('name', 'unknown')} {blas.get('version', '')}".strip()
 
 
+def _blas_pools() -> list[dict] | None:
+    """Every BLAS library loaded in the process and its threads (threadpoolctl): numpy
+    and scipy each ship their own OpenBLAS, and the compiled kernels call LAPACK through
+    scipy's; ``loaded_by`` is the package folder it comes from.  None when unreadable."""
+    try:
+        from threadpoolctl import threadpool_info
+
+        info = threadpool_info()
+    except Exception:
+        return None
+    return [
+        {
+            "loaded_by": os.path.basename(os.path.dirname(str(i.get("filepath", "")))).split(
+                ".libs"
+            )[0],
+            "library": os.path.basename(str(i.get("filepath", ""))),
+            "prefix": i.get("prefix"),
+            "internal_api": i.get("internal_api"),
+            "version": i.get("version"),
+            "num_threads": i.get("num_threads"),
+        }
+        for i in info
+        if i.get("user_api") == "blas"
+    ]
+
+
+def blas_limit_overhead(n_joints: int, calls: int = 200) -> dict:
+    """What :func:`serpentail.kernels.blas_threads_for` costs and does at ``n_joints``.
+
+    Returns
+    -------
+    dict
+        ``n_joints``, ``limited`` (whether BLAS is limited to one thread for a solve of
+        that size: more than :data:`serpentail.kernels.linalg.LAPACK_MIN_SIZE` joints),
+        ``above_joints`` (that size), ``threads_inside`` / ``threads_outside`` (BLAS
+        threads of each loaded library inside the limit and after it) and ``median_us``
+        (entering and leaving the limit once, median of ``calls``).
+    """
+    from .kernels import blas_threads_for
+
+    def pools():
+        return [p["num_threads"] for p in (_blas_pools() or [])]
+
+    with blas_threads_for(n_joints):
+        inside = pools()
+    outside = pools()
+
+    def enter_and_leave():
+        with blas_threads_for(n_joints):
+            pass
+
+    median, _ = _median_call_us(enter_and_leave, (), calls)
+    return {
+        "n_joints": int(n_joints),
+        "limited": n_joints > LAPACK_MIN_SIZE,
+        "above_joints": LAPACK_MIN_SIZE,
+        "threads_inside": inside,
+        "threads_outside": outside,
+        "median_us": median,
+    }
+
+
 def machine_info() -> dict:
     """Platform, CPU, cores, load and the versions of Python and of the numerical stack."""
     try:
         usable = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
         usable = os.cpu_count()
-    try:
-        load = [round(x, 2) for x in os.getloadavg()]
-    except (AttributeError, OSError):
-        load = None
+    load = _load_average()
     return {
         "platform": platform.platform(),
         "machine": platform.machine(),
@@ -928,6 +1141,7 @@ def machine_info() -> dict:
         "numba": _version("numba"),
         "mujoco": _version("mujoco"),
         "blas": _blas(),
+        "blas_pools": _blas_pools(),
         "thread_env": {k: os.environ[k] for k in THREAD_ENV if k in os.environ},
     }
 
@@ -1100,7 +1314,7 @@ def kernel_breakdown(calls: int = 2000, sweep_calls: int = 20) -> list[dict]:
     """
     from .equilibrium import Tolerances
     from .kernels import kernel_params
-    from .kernels.check import check_kernel
+    from .kernels.check import check_kernel, finish_kernel
     from .kernels.energy import evaluate_kernel, lagrangian_hessian_kernel
     from .kernels.guess import uniform_bend_guess_kernel
     from .kernels.linalg import (
@@ -1202,6 +1416,13 @@ def kernel_breakdown(calls: int = 2000, sweep_calls: int = 20) -> list[dict]:
                 params,
                 tol.strong_multiplier,
             ),
+            "",
+        ),
+        (
+            "check.finish_kernel",
+            "the result at the solution: evaluation, multipliers, self-check",
+            finish_kernel,
+            (q, lcmd, taut, stops, params, tol.strong_multiplier),
             "",
         ),
         (
@@ -1510,8 +1731,9 @@ def run_benchmark(config: BenchConfig | None = None, log: Callable[[str], None] 
         entry per method: cases, failures, median/max ms, solves/s, ratio to serpentail
         cold, per-case times), ``baseline_case``, ``scaling``, ``agreement``, ``skipped``
         (method -> reason), ``profile`` (cProfile text or None), ``kernel_breakdown``
-        (None, or the kernel times and the Python layer's share of :func:`profile_report`)
-        and ``wall_s``.
+        (None, or the kernel times and the Python layer's share of :func:`profile_report`),
+        ``busy`` (:meth:`BusyLoops.summary` of the scaling section's helpers) and
+        ``wall_s``.
     """
     config = config or BenchConfig()
     log = log or (lambda line: None)
@@ -1622,8 +1844,15 @@ def run_benchmark(config: BenchConfig | None = None, log: Callable[[str], None] 
         report["skipped"]["mujoco"] = "--no-mujoco"
     report["methods"] = methods
 
-    log(f"bench: scaling, 2 x {list(config.scaling_subsegments)} subsegments ...")
-    report["scaling"], scaling_agree = _scaling(config, log)
+    busy_txt = f" with {config.busy} busy-loop process(es)" if config.busy else ""
+    log(f"bench: scaling, 2 x {list(config.scaling_subsegments)} subsegments{busy_txt} ...")
+    with BusyLoops(config.busy) as busy:
+        report["scaling"], scaling_agree = _scaling(config, log)
+    report["busy"] = busy.summary()
+    report["scaling"]["busy"] = config.busy
+    if config.busy:
+        shares = ", ".join("-" if x is None else f"{x:.2f}" for x in report["busy"]["core_share"])
+        log(f"  busy-loop processes stopped (cores used: {shares})")
 
     cold_res = cold_t.results
     agree = [
@@ -1795,6 +2024,7 @@ def _scaling(config: BenchConfig, log) -> tuple[dict, list]:
         "tension of cable 1-1 found (it settles as n grows: the same tail)"
     )
     skipped = [n for n in sizes if n > config.baseline_scaling_max]
+    largest = max(r["n_joints"] for r in rows)
     out = {
         "note": note,
         "why": SCALING_WHY,
@@ -1805,6 +2035,10 @@ def _scaling(config: BenchConfig, log) -> tuple[dict, list]:
         "exponent_fit_on": [r["n_joints"] for r in ok],
         "exponents": exponents,
         "exponents_largest_pair": largest_pair,
+        "blas_limit": blas_limit_overhead(largest, calls=50 if config.quick else 200),
+        "limited_sizes": [
+            r["subsegments_per_segment"] for r in rows if r["n_joints"] > LAPACK_MIN_SIZE
+        ],
         "slsqp_fd_note": (
             None
             if not config.baseline
@@ -1927,7 +2161,8 @@ def _format_kernels(kb: dict) -> list[str]:
     out.append(
         _bullet(
             "calls/cold, calls/warm '-': solve_statics does not call it from Python (it runs "
-            "inside another kernel: newton_kernel in active_set_kernel, loads_kernel and "
+            "inside another kernel: newton_kernel in active_set_kernel, check_kernel and "
+            "multipliers_kernel in finish_kernel, loads_kernel and "
             "reduced_hessian_margin_kernel in check_kernel; or only sweep() calls it)."
         )
     )
@@ -1967,11 +2202,33 @@ def _format_kernels(kb: dict) -> list[str]:
     return out
 
 
+def _busy_line(busy: dict) -> str:
+    """The scaling section's line on CPU contention (``--busy``)."""
+    n = busy.get("processes", 0)
+    if not n:
+        return "CPU contention: none added (--busy 0); see the load averages in the machine block."
+    shares = busy.get("core_share") or []
+    used = ", ".join("?" if x is None else f"{x:.2f}" for x in shares)
+    load = ""
+    if busy.get("load_average_start") is not None and busy.get("load_average_end") is not None:
+        load = (
+            f"; 1-min load average {busy['load_average_start'][0]} at the section's start, "
+            f"{busy['load_average_end'][0]} at its end (it lags behind a short section)"
+        )
+    wall = "" if busy.get("wall_s") is None else f" for {busy['wall_s']:.1f} s"
+    return (
+        f"CPU contention (--busy {n}): {n} busy-loop helper process(es) ran during this "
+        f"section only{wall}, using this share of a core each: {used}{load}."
+    )
+
+
 def format_report(report: dict) -> str:
     """The tables of a :func:`run_benchmark` report, as plain text / markdown."""
     cfg = report["config"]
     out = []
     title = "serpentail bench" + (" --quick" if cfg.get("quick") else "")
+    if cfg.get("busy"):
+        title += f" --busy {cfg['busy']}"
     out.append(f"# {title}")
     out.append("")
     methods = report["methods"]
@@ -2111,6 +2368,24 @@ def format_report(report: dict) -> str:
     if sc.get("slsqp_fd_note"):
         out.append(sc["slsqp_fd_note"])
     out.append("")
+    blas = sc.get("blas_limit")
+    if blas:
+        limited = sc.get("limited_sizes") or []
+        where = (
+            "here " + ", ".join(f"2 x {n}" for n in limited) if limited else "none of these sizes"
+        )
+        out.append(
+            textwrap.fill(
+                f"BLAS limited to one thread in solves of more than {blas['above_joints']} "
+                f"joints ({where}; serpentail.kernels.blas_threads_for, threadpoolctl), "
+                f"restored after each: entering and leaving the limit "
+                f"{_us(blas['median_us'])} us per solve; BLAS threads per library "
+                f"{blas['threads_inside']} inside it, {blas['threads_outside']} outside.",
+                width=100,
+            )
+        )
+    out.append(textwrap.fill(_busy_line(report.get("busy") or {}), width=100))
+    out.append("")
 
     out.append("## Agreement")
     out.append("")
@@ -2228,8 +2503,20 @@ def format_report(report: dict) -> str:
             if mach.get("thread_env")
             else "no thread variable set (" + ", ".join(THREAD_ENV) + ")"
         ),
+        f"busy       {(report.get('busy') or {}).get('processes', 0)} busy-loop helper "
+        "process(es) during the scaling section (--busy)",
         f"wall time  {report['wall_s']:.1f} s",
     ]
+    pools = mach.get("blas_pools")
+    if pools:
+        lines.insert(
+            -2,
+            "blas pools "
+            + ", ".join(
+                f"{p['loaded_by']}'s {p['prefix']} {p['version']} ({p['num_threads']} threads)"
+                for p in pools
+            ),
+        )
     out += lines
     out.append("```")
     return "\n".join(out)

@@ -12,6 +12,7 @@ the measurements are in :mod:`serpentail.benchmark`)::
     serpentail bench                    # the full run, under a minute
     serpentail bench --quick            # a smoke run, seconds
     serpentail bench --json bench.json  # also every number, machine-readable
+    serpentail bench --busy 2 --no-mujoco --no-baseline   # the scaling under contention
 
 Progress lines go to stderr.  Exit codes: 0 when serpentail verified every case (the
 other methods' failures are counted and reported, never an error); 3 when serpentail
@@ -27,7 +28,7 @@ import sys
 import time
 from pathlib import Path
 
-from .benchmark import BenchConfig, format_report, run_benchmark
+from .benchmark import MAX_BUSY, BenchConfig, format_report, run_benchmark
 from .cli import EXIT_CODES, EXIT_OK
 from .errors import CommandError
 from .fileio import write_atomic
@@ -41,7 +42,8 @@ STDOUT = "-"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--quick``, ``--repeats``, ``--json``, ``--profile``, ``--no-mujoco``, ``--no-baseline``."""
+    """``--quick``, ``--repeats``, ``--json``, ``--profile``, ``--no-mujoco``, ``--no-baseline``,
+    ``--busy``."""
     parser.add_argument(
         "--quick",
         action="store_true",
@@ -68,6 +70,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--no-baseline", action="store_true", help="skip the naive SLSQP-FD baseline"
     )
+    parser.add_argument(
+        "--busy",
+        type=int,
+        default=0,
+        metavar="N",
+        help=(
+            "run N busy-loop helper processes during the scaling section only (the scaling "
+            "under CPU contention; stopped afterwards, also on Ctrl-C); default 0"
+        ),
+    )
 
 
 def config_from_args(args) -> BenchConfig:
@@ -78,6 +90,10 @@ def config_from_args(args) -> BenchConfig:
         "profile": args.profile,
         "raise_errors": bool(getattr(args, "debug", False)),
     }
+    busy = getattr(args, "busy", 0)
+    if not 0 <= busy <= MAX_BUSY:
+        raise CommandError(f"--busy = {busy}: need an integer from 0 to {MAX_BUSY}")
+    changes["busy"] = busy
     if args.repeats is not None:
         if args.repeats < 1:
             raise CommandError(f"--repeats = {args.repeats}: need an integer >= 1")
