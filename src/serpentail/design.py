@@ -651,7 +651,9 @@ class TailDesign:
 
     @property
     def n_subsegments(self) -> int:
-        return sum(s.subsegments for s in self.segments)
+        if "n_subsegments" not in self._cache:
+            self._cache["n_subsegments"] = sum(s.subsegments for s in self.segments)
+        return self._cache["n_subsegments"]
 
     @property
     def n_joints(self) -> int:
@@ -659,7 +661,9 @@ class TailDesign:
 
     @property
     def n_cables(self) -> int:
-        return sum(len(s.cable_angles_rad) for s in self.segments)
+        if "n_cables" not in self._cache:
+            self._cache["n_cables"] = sum(len(s.cable_angles_rad) for s in self.segments)
+        return self._cache["n_cables"]
 
     @property
     def joint_names(self) -> list[str]:

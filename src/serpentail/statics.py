@@ -421,7 +421,13 @@ def _fast_path(design, lcmd, q0, warm, tol, require_stable) -> StaticEquilibrium
                 continue
             nit += cand.nit
             result, _ = _build(design, lcmd, cand, tol, nit, f"converged ({label})")
-            if result.success and (result.stable or not require_stable) and _finite(result):
+            # success means every residual is finite and within tolerance (NaN fails)
+            if (
+                result.success
+                and (result.stable or not require_stable)
+                and math.isfinite(result.energy_J)
+                and not math.isnan(result.stability_margin)
+            ):
                 return result
             return None  # a saddle or a rejected point: the full sequence decides
     except (np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError):

@@ -140,7 +140,7 @@ def equilibrium_from_check(
     verdict (``success`` exactly when no residual exceeds ``tol``) and every field."""
     f_base, m_base, f_j1, m_j1, com, tip_p, tip_r = loads
     margin = float(margin)
-    checked = Residuals(*(float(v) for v in residuals))
+    checked = Residuals(*np.asarray(residuals, dtype=float).tolist())
     failures = checked.failures(tol)
     return StaticEquilibrium(
         design=design,
