@@ -228,3 +228,30 @@ def test_verify_flags_a_wrong_tension(paper):
         note="",
     )
     assert not result.success and "equilibrium residual" in result.message
+
+
+@pytest.mark.parametrize("name", ["parallel", "stiffness-1", "stiffness-2", "mass-tip"])
+def test_fast_path_equals_the_full_sequence(name, monkeypatch):
+    """The fast path (compiled Newton from the start) and the descent it skips (SLSQP,
+    then the Newton polish) find the same equilibria on Section 5's cases."""
+    import serpentail.statics as statics
+    from serpentail.studies import paper_study
+
+    guesses = statics.active_set_guesses
+
+    def after_a_descent_only(design, lcmd, q, *, pruned_first=False):
+        if pruned_first:  # the Newton attempts from the start: skipped
+            return iter(())
+        return guesses(design, lcmd, q)
+
+    study = paper_study(name)
+    fast = [st.solve_statics(d, cmd) for d, cmd in zip(study.designs, study.lengths_m, strict=True)]
+    monkeypatch.setattr(statics, "_fast_path", lambda *args: None)
+    monkeypatch.setattr(statics, "active_set_guesses", after_a_descent_only)
+    for eq, d, cmd in zip(fast, study.designs, study.lengths_m, strict=True):
+        full = st.solve_statics(d, cmd)
+        assert eq.success and full.success and eq.stable and full.stable
+        assert eq.message.startswith("converged (Newton")
+        assert full.message == "converged (SLSQP)"
+        np.testing.assert_allclose(np.degrees(eq.q), np.degrees(full.q), atol=1e-7)
+        np.testing.assert_allclose(eq.tensions_N, full.tensions_N, atol=1e-7)
