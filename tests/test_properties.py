@@ -239,6 +239,22 @@ def test_warm_start_along_a_small_step_verified_or_documented(data):
     assert_verified_or_documented(design, second)
 
 
+@settings(max_examples=15, **FIXED)
+@given(data=st.data())
+def test_batched_sweep_steps_verified_or_documented(data):
+    """sweep()'s compiled continuation on random tails: every step is re-checked from
+    outside the solver, whichever path (batched kernel or solve_statics) produced it."""
+    design = data.draw(designs(max_segments=3, max_subsegments=6), label="design")
+    start = data.draw(commands(design), label="lengths_m")
+    step = np.array(data.draw(st.lists(st.floats(-0.3, 0.3), min_size=len(start),
+                                       max_size=len(start)), label="step_mm")) * 1e-3  # fmt: skip
+    cmds = start + np.arange(12)[:, None] * step
+    result = sp.sweep(design, cmds)
+    for eq in result.results:
+        assert_verified_or_documented(design, eq)
+    event(f"{int(result.warm_started.sum())} of 12 steps warm")
+
+
 @settings(max_examples=25, **FIXED)
 @given(design=designs(max_segments=3, max_subsegments=3))
 def test_random_design_round_trips_through_toml(design):
