@@ -162,7 +162,10 @@ def solve_kernel(a, b):
         for j in range(n):
             scale = max(scale, abs(a[i, j]))
     if n > LAPACK_MIN_SIZE:
-        x = np.linalg.solve(a, b)
+        try:
+            x = np.linalg.solve(a, b)
+        except Exception:  # LAPACK's getrf met an exactly zero pivot
+            return _solve_ls(a, b, EPS * n)
         big_x = np.max(np.abs(x))
         if np.all(np.isfinite(x)) and scale * big_x <= 1e8 * np.max(np.abs(b)):
             return x
@@ -223,18 +226,37 @@ def least_squares_kernel(a, b):
         x, independent = _independent_ls(a, b)
         if independent:
             return x, True
-    x, _, rank, _ = np.linalg.lstsq(np.ascontiguousarray(a), np.ascontiguousarray(b), RANK_RTOL)
+    x, rank = _svd_lstsq(a, b, RANK_RTOL)
     return x, rank == a.shape[1]
 
 
 @njit(cache=True)
+def _svd_lstsq(a, b, rcond):
+    """Minimum-norm least-squares solution of ``a x = b`` and the numerical rank, from the
+    thin SVD: singular values at most ``rcond`` times the largest are dropped (numpy's
+    ``lstsq(a, b, rcond)``, without compiling LAPACK's gelsd as well)."""
+    m, n = a.shape
+    x = np.zeros(n)
+    if m == 0 or n == 0:
+        return x, 0
+    u, sv, vt = np.linalg.svd(np.ascontiguousarray(a), full_matrices=False)
+    if sv[0] == 0.0:
+        return x, 0
+    utb = u.T @ np.ascontiguousarray(b)
+    rank = 0
+    for i in range(sv.shape[0]):
+        if sv[i] > rcond * sv[0]:
+            rank += 1
+            coef = utb[i] / sv[i]
+            for j in range(n):
+                x[j] += coef * vt[i, j]
+    return x, rank
+
+
+@njit(cache=True)
 def _solve_ls(a, b, rcond):
-    """Minimum-norm least-squares solution of ``a x = b`` (SVD; singular values below
-    ``rcond`` times the largest are dropped)."""
-    if a.shape[1] == 0:
-        return np.zeros(0)
-    x, _, _, _ = np.linalg.lstsq(np.ascontiguousarray(a), np.ascontiguousarray(b), rcond)
-    return x
+    """Minimum-norm least-squares solution of ``a x = b`` (:func:`_svd_lstsq`)."""
+    return _svd_lstsq(a, b, rcond)[0]
 
 
 @njit(cache=True)
