@@ -2,26 +2,27 @@
 
 The equilibrium is found as a local minimum of the potential ``V(q)`` (gravity plus
 springs) subject to ``L_c(q) <= L_cmd,c`` for every cable and ``|q_m| <= limit`` for every
-joint (MODEL_NOTES, "Identities worth testing").  Steps:
+joint (MODEL_NOTES, "Identities worth testing").  Steps (docs/model.md, "How the solver
+finds it"):
 
-0. feasibility (:mod:`serpentail.feasibility`): commands that no configuration within the
-   joint limits can meet are reported at once, with the cables involved, their shortfall
-   and the nearest feasible command, instead of being searched for until the iteration
-   limits (free when the start already meets the commands);
 1. a start: the previous result (warm start) or the uniform-bend configuration that
-   meets the commands (the paper's own initial guess);
-2. an active-set Newton method on the KKT equations with the exact Hessian
-   (:mod:`serpentail.active_set`, compiled), which adds and releases cables and stops
-   until every complementarity condition holds: from the warm start's active set, else
-   from the active set read off the start (the load-carrying near-taut cables first);
-3. only if that fails: SLSQP with exact gradients to locate the active set, then the
-   same Newton polish (and, failing that, SLSQP from a feasible start and an
-   augmented-Lagrangian search);
+   best meets the commands (the paper's own initial guess);
+2. the fast path: an active-set Newton method on the KKT equations with the exact
+   Hessian (:mod:`serpentail.active_set`, compiled), which adds and releases cables and
+   stops until every complementarity condition holds: from the warm start's active set,
+   else from the active set read off the start (the load-carrying near-taut cables
+   first); a verified stable result is returned at once;
+3. only if that fails: feasibility (:mod:`serpentail.feasibility`: commands that no
+   configuration within the joint limits can meet are reported with the cables
+   involved, their shortfall and the nearest feasible command), then SLSQP with exact
+   gradients to locate the active set and the same Newton polish (and, failing that,
+   SLSQP from a feasible start and an augmented-Lagrangian search);
 4. the stability test on the reduced Hessian; at a saddle, a step along the direction of
-   negative curvature and a new descent (this breaks mirror symmetry when it must).
+   negative curvature and a new solve (this breaks mirror symmetry when it must).
 
-Every result is then checked against its own equilibrium (through the independent
-force recursion of :mod:`serpentail.loads`) and complementarity conditions.
+Every result is checked against its own equilibrium (through the force recursion, the
+compiled counterpart of :mod:`serpentail.loads`, independent of the energy derivatives
+the solver used) and complementarity conditions.
 
 Failures are returned, not raised: the result has ``success = False`` and a ``status``
 (``"infeasible"``, ``"not_converged"``, ``"singular"`` or ``"unstable"``) with a one-line
