@@ -13,6 +13,8 @@ import numpy as np
 from .kernels.linalg import (
     RULE_MINIMUM_NORM,
     RULE_NNLS,
+    RULE_UNIQUE,
+    constraint_normals_kernel,
     multipliers_kernel,
     reduced_hessian_margin_kernel,
 )
@@ -25,9 +27,7 @@ __all__ = [
 ]
 
 #: Name of each tension rule code of :func:`serpentail.kernels.linalg.multipliers_kernel`.
-TENSION_RULES = ("unique", "minimum-norm", "nnls")
-assert TENSION_RULES.index("minimum-norm") == RULE_MINIMUM_NORM
-assert TENSION_RULES.index("nnls") == RULE_NNLS
+TENSION_RULES = {RULE_UNIQUE: "unique", RULE_MINIMUM_NORM: "minimum-norm", RULE_NNLS: "nnls"}
 
 
 def constraint_normals(
@@ -43,11 +43,11 @@ def constraint_normals(
     stop_sign : ndarray (n,)
         +1 at an upper stop, -1 at a lower stop, 0 for a free joint.
     """
-    n = jac.shape[1]
-    stops = np.flatnonzero(stop_sign)
-    rows = np.zeros((len(stops), n))
-    rows[np.arange(len(stops)), stops] = stop_sign[stops]
-    return np.vstack([jac[active_cables], rows])
+    return constraint_normals_kernel(
+        np.ascontiguousarray(jac, dtype=float),
+        np.asarray(active_cables, dtype=np.bool_),
+        np.asarray(stop_sign, dtype=np.int64),
+    )
 
 
 def multipliers(grad: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, str]:
@@ -66,7 +66,7 @@ def multipliers(grad: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, str]
     lam, code = multipliers_kernel(
         np.ascontiguousarray(grad, dtype=float), np.ascontiguousarray(normals, dtype=float)
     )
-    return lam, TENSION_RULES[code]
+    return lam, TENSION_RULES[int(code)]
 
 
 def reduced_hessian_margin(

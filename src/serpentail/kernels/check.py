@@ -12,7 +12,11 @@ import numpy as np
 from numba import njit
 
 from .energy import evaluate_kernel, lagrangian_hessian_kernel
-from .linalg import multipliers_kernel, reduced_hessian_margin_kernel
+from .linalg import (
+    constraint_normals_kernel,
+    multipliers_kernel,
+    reduced_hessian_margin_kernel,
+)
 from .loads import loads_kernel
 
 __all__ = ["check_kernel", "finish_kernel"]
@@ -52,23 +56,14 @@ def check_kernel(
     """
     n_c, n_j = lcmd.shape[0], q.shape[0]
     lim = params[13]
-    n_strong = 0
+    strong_taut = np.zeros(n_c, dtype=np.bool_)
     for c in range(n_c):
-        if taut[c] and tensions[c] > strong:
-            n_strong += 1
+        strong_taut[c] = taut[c] and tensions[c] > strong
+    strong_stops = np.zeros(n_j, dtype=np.int64)
     for j in range(n_j):
-        if stop_sign[j] != 0 and reactions[j] > strong:
-            n_strong += 1
-    normals = np.zeros((n_strong, n_j))
-    r = 0
-    for c in range(n_c):
-        if taut[c] and tensions[c] > strong:
-            normals[r, :] = jac[c, :]
-            r += 1
-    for j in range(n_j):
-        if stop_sign[j] != 0 and reactions[j] > strong:
-            normals[r, j] = stop_sign[j]
-            r += 1
+        if reactions[j] > strong:
+            strong_stops[j] = stop_sign[j]
+    normals = constraint_normals_kernel(jac, strong_taut, strong_stops)
     hl = lagrangian_hessian_kernel(hess, blocks, tensions)
     margin, direction = reduced_hessian_margin_kernel(hl, normals)
 
@@ -116,24 +111,7 @@ def finish_kernel(q, lcmd, taut, stop_sign, params, strong):
     """
     n_c, n_j = lcmd.shape[0], q.shape[0]
     energy, grad, hess, lengths, jac, blocks = evaluate_kernel(q, params, 2)
-    n_a = 0
-    for c in range(n_c):
-        if taut[c]:
-            n_a += 1
-    n_s = 0
-    for j in range(n_j):
-        if stop_sign[j] != 0:
-            n_s += 1
-    normals = np.zeros((n_a + n_s, n_j))
-    r = 0
-    for c in range(n_c):
-        if taut[c]:
-            normals[r, :] = jac[c, :]
-            r += 1
-    for j in range(n_j):
-        if stop_sign[j] != 0:
-            normals[r, j] = stop_sign[j]
-            r += 1
+    normals = constraint_normals_kernel(jac, taut, stop_sign)
     lam, rule = multipliers_kernel(grad, normals)
     tensions = np.zeros(n_c)
     reactions = np.zeros(n_j)

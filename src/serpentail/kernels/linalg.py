@@ -7,6 +7,7 @@ import numpy as np
 from numba import njit
 
 __all__ = [
+    "constraint_normals_kernel",
     "solve_kernel",
     "least_squares_kernel",
     "is_positive_definite_kernel",
@@ -28,6 +29,29 @@ LAPACK_MIN_SIZE = 40
 #: Machine epsilon; singular values below ``n * EPS`` of the largest count as zero in a
 #: square solve (numpy's ``lstsq(..., rcond=None)``).
 EPS = float(np.finfo(np.float64).eps)
+
+
+@njit(cache=True)
+def constraint_normals_kernel(jac, active, stop_sign):
+    """Rows: gradients of the active constraints, cables first, then stops
+    (:func:`serpentail.kkt.constraint_normals`).
+
+    Parameters
+    ----------
+    jac : ndarray (C, n)
+        Cable-length Jacobian [m/rad].
+    active : ndarray (C,) of bool
+    stop_sign : ndarray (n,) of int64
+        +1 at an upper stop, -1 at a lower stop, 0 for a free joint.
+    """
+    act_idx = np.flatnonzero(active)
+    stops = np.flatnonzero(stop_sign)
+    out = np.zeros((act_idx.shape[0] + stops.shape[0], jac.shape[1]))
+    for c in range(act_idx.shape[0]):
+        out[c, :] = jac[act_idx[c], :]
+    for s in range(stops.shape[0]):
+        out[act_idx.shape[0] + s, stops[s]] = stop_sign[stops[s]]
+    return out
 
 
 @njit(cache=True)

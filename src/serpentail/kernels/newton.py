@@ -25,6 +25,7 @@ from numba import njit
 
 from .energy import evaluate_kernel, lagrangian_hessian_kernel
 from .linalg import (
+    constraint_normals_kernel,
     is_positive_definite_kernel,
     least_squares_kernel,
     multipliers_kernel,
@@ -256,19 +257,6 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
 
 
 @njit(cache=True)
-def _normals(jac, active, stop_sign):
-    act_idx = np.flatnonzero(active)
-    stops = np.flatnonzero(stop_sign)
-    n_j = jac.shape[1]
-    out = np.zeros((act_idx.shape[0] + stops.shape[0], n_j))
-    for c in range(act_idx.shape[0]):
-        out[c, :] = jac[act_idx[c], :]
-    for s in range(stops.shape[0]):
-        out[act_idx.shape[0] + s, stops[s]] = stop_sign[stops[s]]
-    return out
-
-
-@njit(cache=True)
 def active_set_kernel(
     q, active_in, stop_in, lcmd, params, tol_eq, tol_len, tol_mult, tol_limit, max_changes
 ):
@@ -332,7 +320,7 @@ def active_set_kernel(
             seen[n_seen] = key
             n_seen += 1
         energy, grad, hess, lengths, jac, blocks = evaluate_kernel(q, params, 1)
-        normals = _normals(jac, active, stop_sign)
+        normals = constraint_normals_kernel(jac, active, stop_sign)
         n_a = int(np.sum(active))
         stops = np.flatnonzero(stop_sign)
         if normals.shape[0] > 0:
@@ -378,7 +366,7 @@ def guess_active_set_kernel(q, lcmd, params, length_tol, limit_tol, prune):
         if abs(q[j]) >= lim - limit_tol:
             stop_sign[j] = 1 if q[j] > 0 else -1
     if prune:
-        normals = _normals(jac, active, stop_sign)
+        normals = constraint_normals_kernel(jac, active, stop_sign)
         if normals.shape[0] > 0:
             lam = nnls_kernel(np.ascontiguousarray(normals.T), -grad, 50 * normals.shape[0])
             act_idx = np.flatnonzero(active)
