@@ -62,6 +62,21 @@ def warm_sweep_kernel(q0, active0, stop0, lcmds, params, tols, max_changes):
     nit_all = np.zeros(n_steps, dtype=np.int64)
     vec_all = np.zeros((6, n_steps, 3))
     rot_all = np.zeros((n_steps, 3, 3))
+    out = (
+        q_all,
+        taut_all,
+        stop_all,
+        t_all,
+        mu_all,
+        res_all,
+        margin_all,
+        energy_all,
+        len_all,
+        rule_all,
+        nit_all,
+        vec_all,
+        rot_all,
+    )  # filled row by row below
     q, active, stop_sign = q0.copy(), active0.copy(), stop0.copy()
     tol_eq, tol_len, tol_mult, tol_lim, strong, stability = (
         tols[0],
@@ -77,21 +92,7 @@ def warm_sweep_kernel(q0, active0, stop0, lcmds, params, tols, max_changes):
             q, active, stop_sign, lcmd, params, tol_eq, tol_len, tol_mult, tol_lim, max_changes
         )
         if not ok:
-            return k, (
-                q_all,
-                taut_all,
-                stop_all,
-                t_all,
-                mu_all,
-                res_all,
-                margin_all,
-                energy_all,
-                len_all,
-                rule_all,
-                nit_all,
-                vec_all,
-                rot_all,
-            )
+            return k, out
         energy, lengths, tensions, reactions, rule, res, margin, _, loads = finish_kernel(
             q_new, lcmd, act_new, stop_new, params, strong
         )
@@ -105,21 +106,7 @@ def warm_sweep_kernel(q0, active0, stop0, lcmds, params, tols, max_changes):
             and margin > stability
         )
         if not passed:
-            return k, (
-                q_all,
-                taut_all,
-                stop_all,
-                t_all,
-                mu_all,
-                res_all,
-                margin_all,
-                energy_all,
-                len_all,
-                rule_all,
-                nit_all,
-                vec_all,
-                rot_all,
-            )
+            return k, out
         q_all[k] = q_new
         taut_all[k] = act_new
         stop_all[k] = stop_new
@@ -140,18 +127,4 @@ def warm_sweep_kernel(q0, active0, stop0, lcmds, params, tols, max_changes):
         vec_all[5, k] = tip_p
         rot_all[k] = tip_r
         q, active, stop_sign = q_new, act_new, stop_new
-    return n_steps, (
-        q_all,
-        taut_all,
-        stop_all,
-        t_all,
-        mu_all,
-        res_all,
-        margin_all,
-        energy_all,
-        len_all,
-        rule_all,
-        nit_all,
-        vec_all,
-        rot_all,
-    )
+    return n_steps, out
