@@ -246,7 +246,7 @@ def test_fast_path_equals_the_full_sequence(name, monkeypatch):
 
     study = paper_study(name)
     fast = [st.solve_statics(d, cmd) for d, cmd in zip(study.designs, study.lengths_m, strict=True)]
-    monkeypatch.setattr(statics, "_fast_path", lambda *args: None)
+    monkeypatch.setattr(statics, "_fast_path", lambda *args: (None, statics._UNTRIED))
     monkeypatch.setattr(statics, "active_set_guesses", after_a_descent_only)
     for eq, d, cmd in zip(fast, study.designs, study.lengths_m, strict=True):
         full = st.solve_statics(d, cmd)

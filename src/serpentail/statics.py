@@ -174,23 +174,39 @@ def _augmented_lagrangian(design, lcmd, q0, max_outer=40):
     return q, nit
 
 
-def _local_solve(design, lcmd, q0, tol, warm: Candidate | None = None):
-    """Warm active-set Newton if possible; else a descent phase and the active-set polish.
+#: ``newton`` argument of :func:`_local_solve`: the Newton attempts have not run yet.
+_UNTRIED = object()
 
-    The descent phase is SLSQP; when its end point does not lead the polish to a KKT
-    point, SLSQP again from a feasible start (the least-violation configuration, cheap),
-    then a bound-constrained augmented-Lagrangian search.
-    """
+
+def _newton_attempts(design, lcmd, q0, tol, warm: Candidate | None) -> Candidate | None:
+    """The compiled Newton iteration from the warm start's active set, else from the
+    active sets read off ``q0`` (the load-carrying near-taut cables first): the first
+    candidate that meets every complementarity condition, with its note, or None."""
     if warm is not None:
         cand = solve_active_set(design, lcmd, warm.q, warm.active, warm.stop_sign, tol)
         if cand is not None:
             cand.note = "converged (warm start)"
-            return cand, True
+            return cand
     for active, stop_sign in active_set_guesses(design, lcmd, q0, pruned_first=True):
         cand = solve_active_set(design, lcmd, q0, active, stop_sign, tol)
         if cand is not None:
             cand.note = "converged (Newton from the start)"
-            return cand, True
+            return cand
+    return None
+
+
+def _local_solve(design, lcmd, q0, tol, warm: Candidate | None = None, newton=_UNTRIED):
+    """The Newton attempts; if none converges, a descent phase and the active-set polish.
+
+    ``newton``: the outcome of :func:`_newton_attempts` when the caller already ran them
+    (a candidate, or None), so that they do not run twice.  The descent phase is SLSQP;
+    when its end point does not lead the polish to a KKT point, SLSQP again from a
+    feasible start (the least-violation configuration, cheap), then a bound-constrained
+    augmented-Lagrangian search.
+    """
+    cand = _newton_attempts(design, lcmd, q0, tol, warm) if newton is _UNTRIED else newton
+    if cand is not None:
+        return cand, True
     nit = 0
     notes = []
     for phase in ("SLSQP", "feasibility restoration", "augmented Lagrangian"):
@@ -374,7 +390,7 @@ def solve_statics(
 
 def _solve_checked(design, lcmd, q0, warm, tol, require_stable, max_saddle_escapes):
     """Fast path, feasibility, the full sequence and the verdict (see the module)."""
-    fast = _fast_path(design, lcmd, q0, warm, tol, require_stable)
+    fast, newton = _fast_path(design, lcmd, q0, warm, tol, require_stable)
     if fast is not None:
         return fast
     infeasible = check_feasibility(design, lcmd, q0)
@@ -382,7 +398,7 @@ def _solve_checked(design, lcmd, q0, warm, tol, require_stable, max_saddle_escap
         return _infeasible_result(design, lcmd, infeasible, tol)
     try:
         best, total_nit, escapes = _solve(
-            design, lcmd, q0, warm, tol, require_stable, max_saddle_escapes
+            design, lcmd, q0, warm, tol, require_stable, max_saddle_escapes, newton
         )
     except (np.linalg.LinAlgError, FloatingPointError) as exc:
         # a singular or overflowing computation inside the solver, reported, never raised
@@ -399,45 +415,36 @@ def _solve_checked(design, lcmd, q0, warm, tol, require_stable, max_saddle_escap
     return _classify(_with_nit(best, total_nit), tol, total_nit, require_stable, escapes)
 
 
-def _fast_path(design, lcmd, q0, warm, tol, require_stable) -> StaticEquilibrium | None:
-    """The common case in a few hundred microseconds: the compiled active-set Newton from
-    the warm start's active set, else from the active set read off the start.
+def _fast_path(design, lcmd, q0, warm, tol, require_stable):
+    """The common case in a few hundred microseconds: the Newton attempts of
+    :func:`_newton_attempts`, and the self-check of the candidate they find.
 
-    Returns the result only when it passes every check (and is stable if required);
-    otherwise None, and the caller runs the full sequence (feasibility, descent phases,
-    saddle escapes), which repeats these attempts as its first step.
+    Returns ``(result, newton)``: ``result`` when it passes every check (and is stable if
+    required), else None; ``newton`` is what the attempts found (a candidate or None), or
+    :data:`_UNTRIED` when they stopped on a numerical error, for the full sequence to
+    reuse instead of repeating them.
     """
-
-    def attempts():
-        if warm is not None:
-            yield warm.q, warm.active, warm.stop_sign, "warm start"
-        for active, stop_sign in active_set_guesses(design, lcmd, q0, pruned_first=True):
-            yield q0, active, stop_sign, "Newton from the start"
-
     try:
-        nit = 0
-        for q_start, active, stop_sign, label in attempts():
-            cand = solve_active_set(design, lcmd, q_start, active, stop_sign, tol)
-            if cand is None:
-                continue
-            nit += cand.nit
-            result, _ = _build(design, lcmd, cand, tol, nit, f"converged ({label})")
-            # success means every residual is finite and within tolerance (NaN fails)
-            if (
-                result.success
-                and (result.stable or not require_stable)
-                and math.isfinite(result.energy_J)
-                and not math.isnan(result.stability_margin)
-            ):
-                return result
-            return None  # a saddle or a rejected point: the full sequence decides
+        cand = _newton_attempts(design, lcmd, q0, tol, warm)
+        if cand is None:
+            return None, None
+        result, _ = _build(design, lcmd, cand, tol, cand.nit, cand.note)
     except (np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError):
-        return None
-    return None
+        return None, _UNTRIED
+    # success means every residual is finite and within tolerance (NaN fails)
+    if (
+        result.success
+        and (result.stable or not require_stable)
+        and math.isfinite(result.energy_J)
+        and not math.isnan(result.stability_margin)
+    ):
+        return result, cand
+    return None, cand  # a saddle or a rejected point: the full sequence decides
 
 
-def _solve(design, lcmd, q0, warm, tol, require_stable, max_saddle_escapes):
-    """The descent, polish and saddle-escape loop.
+def _solve(design, lcmd, q0, warm, tol, require_stable, max_saddle_escapes, newton=_UNTRIED):
+    """The descent, polish and saddle-escape loop; ``newton``: the fast path's Newton
+    outcome for the first start (see :func:`_local_solve`).
 
     Returns ``(best result, iterations, saddle escapes tried)``.
     """
@@ -450,7 +457,8 @@ def _solve(design, lcmd, q0, warm, tol, require_stable, max_saddle_escapes):
         found = []
         starts = [(start, warm_cand)] if attempt == 0 else start
         for q_start, w in starts:
-            cand, ok = _local_solve(design, lcmd, q_start, tol, w)
+            first = newton if attempt == 0 else _UNTRIED
+            cand, ok = _local_solve(design, lcmd, q_start, tol, w, first)
             total_nit += cand.nit
             result, direction = _build(design, lcmd, cand, tol, total_nit, cand.note or "converged")
             if not ok:
