@@ -255,3 +255,30 @@ def test_fast_path_equals_the_full_sequence(name, monkeypatch):
         assert full.message == "converged (SLSQP)"
         np.testing.assert_allclose(np.degrees(eq.q), np.degrees(full.q), atol=1e-7)
         np.testing.assert_allclose(eq.tensions_N, full.tensions_N, atol=1e-7)
+
+
+def test_blas_is_single_threaded_only_inside_large_solves():
+    """More than LAPACK_MIN_SIZE joints: BLAS limited to one thread for the solve, and
+    restored afterwards; smaller tails leave it alone."""
+    from threadpoolctl import threadpool_info
+
+    from serpentail.kernels import blas_threads_for
+    from serpentail.kernels.linalg import LAPACK_MIN_SIZE
+
+    def blas_threads():
+        return [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
+
+    before = blas_threads()
+    with blas_threads_for(LAPACK_MIN_SIZE + 2):
+        assert blas_threads() and all(n == 1 for n in blas_threads())
+    assert blas_threads() == before
+    with blas_threads_for(LAPACK_MIN_SIZE):
+        assert blas_threads() == before
+
+
+def test_compiled_kernels_are_found_on_disk():
+    """The session start compiled the kernels (tests/conftest.py), so the CLI's
+    first-run note would not be printed now."""
+    from serpentail.kernels import compiled_on_disk
+
+    assert compiled_on_disk() is True
