@@ -10,10 +10,10 @@ import sys
 from pathlib import Path
 
 try:
-    from serpentail.cli import main
+    from serpentail.cli.app import main
 except ImportError:  # a checkout that is not installed
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
-    from serpentail.cli import main
+    from serpentail.cli.app import main
 
 if __name__ == "__main__":
     sys.exit(main(["bench", *sys.argv[1:]]))

@@ -120,9 +120,9 @@ def planar_saddle(design: TailDesign, lengths_m: np.ndarray):
     own Newton iteration from that start leaves the mirror plane along the negative
     curvature and goes to the stable equilibrium directly.
     """
-    from serpentail.active_set import active_set_guesses, solve_active_set
-    from serpentail.equilibrium import Tolerances
-    from serpentail.statics import _build, _initial_guess, _slsqp
+    from serpentail.statics.active_set import active_set_guesses, solve_active_set
+    from serpentail.statics.equilibrium import Tolerances
+    from serpentail.statics.solver import _build, _initial_guess, _slsqp
 
     q = _slsqp(design, lengths_m, _initial_guess(design, lengths_m)).x
     for active, stops in active_set_guesses(design, lengths_m, q):

@@ -16,9 +16,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from serpentail import benchmark
-from serpentail.benchmark import MUJOCO_SKIP_MESSAGE, BenchConfig, BusyLoops, fit_exponent
-from serpentail.cli import main
+from serpentail.bench import run as benchmark
+from serpentail.bench.run import MUJOCO_SKIP_MESSAGE, BenchConfig, BusyLoops, fit_exponent
+from serpentail.cli.app import main
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,7 @@ import pytest
 from conftest import planar_saddle
 
 import serpentail as st
-from serpentail.cli import main
+from serpentail.cli.app import main
 
 DESIGNS = Path(__file__).parents[1] / "designs"
 
@@ -321,7 +321,7 @@ def test_singular_system_exit_6(tmp_path, capsys):
 def test_unstable_exit_4(monkeypatch, capsys):
     """The planar antagonistic equilibrium is a saddle; started there with no escape
     allowed, exit 4."""
-    import serpentail.cli as cli
+    import serpentail.cli.app as cli
 
     real = cli.solve_statics
 
@@ -341,7 +341,7 @@ def test_unstable_exit_4(monkeypatch, capsys):
 
 def test_not_converged_exit_3(monkeypatch, capsys):
     """Tolerances below machine precision cannot be met: exit 3 with the residuals."""
-    import serpentail.cli as cli
+    import serpentail.cli.app as cli
 
     real = cli.solve_statics
     tight = st.Tolerances(equilibrium_Nm=1e-30)
@@ -356,7 +356,7 @@ def test_not_converged_exit_3(monkeypatch, capsys):
 
 
 def test_internal_error_exit_1_without_traceback(monkeypatch, capsys):
-    import serpentail.cli as cli
+    import serpentail.cli.app as cli
 
     def broken(design, lengths):
         raise ZeroDivisionError("a bug")
@@ -385,7 +385,7 @@ def test_bend_beyond_the_joint_limit_says_so(capsys):
 
 
 def test_exit_codes_are_distinct_per_failure_kind():
-    from serpentail.cli import EXIT_CODES
+    from serpentail.cli.app import EXIT_CODES
 
     solver_kinds = ["infeasible", "not_converged", "unstable", "singular"]
     codes = [EXIT_CODES[k] for k in solver_kinds]
@@ -396,7 +396,7 @@ def test_exit_codes_are_distinct_per_failure_kind():
 
 
 def test_interrupt_exit_130_without_traceback(monkeypatch, capsys):
-    import serpentail.cli as cli
+    import serpentail.cli.app as cli
 
     def interrupted(design, lengths):
         raise KeyboardInterrupt
@@ -410,7 +410,7 @@ def test_interrupt_exit_130_without_traceback(monkeypatch, capsys):
 
 def test_first_run_note_while_the_kernels_compile(monkeypatch, capsys):
     """Before the kernels are cached, the CLI says why the first run takes a minute."""
-    import serpentail.cli as cli
+    import serpentail.cli.app as cli
 
     monkeypatch.setattr(cli, "compiled_on_disk", lambda: False)
     assert main(["solve"]) == 0

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from serpentail import cable_jacobian, cable_lengths, potential_energy
-from serpentail.gravity import gravity_energy
-from serpentail.kinematics import forward_kinematics
-from serpentail.potential import evaluate
-from serpentail.rotations import rot_x, rot_x_derivatives, rot_y, rot_y_derivatives
-from serpentail.springs import spring_energy, spring_lengths
+from serpentail.model.gravity import gravity_energy
+from serpentail.model.kinematics import forward_kinematics
+from serpentail.model.rotations import rot_x, rot_x_derivatives, rot_y, rot_y_derivatives
+from serpentail.model.springs import spring_energy, spring_lengths
+from serpentail.statics.evaluation import evaluate
 
 H = 1e-6
 N_CONFIGS = 3

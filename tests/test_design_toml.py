@@ -1,4 +1,4 @@
-"""Tests of serpentail.design_toml: loading, dumping, validation messages, robustness."""
+"""Tests of serpentail.design.files: loading, dumping, validation messages, robustness."""
 
 from __future__ import annotations
 
@@ -12,8 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from serpentail.design import Segment, TailDesign
-from serpentail.design_toml import dump_design, load_design, loads_design
+from serpentail.design.files import dump_design, load_design, loads_design
+from serpentail.design.tail import Segment, TailDesign
 from serpentail.errors import DesignError
 
 PAPER_TOML = Path(__file__).parents[1] / "designs" / "paper.toml"

@@ -10,9 +10,11 @@ import pytest
 
 import serpentail
 
+#: Every module of the package, subpackages included (``__main__`` would run the CLI).
 MODULES = [
-    importlib.import_module(f"serpentail.{m.name}")
-    for m in pkgutil.iter_modules(serpentail.__path__)
+    importlib.import_module(m.name)
+    for m in pkgutil.walk_packages(serpentail.__path__, prefix="serpentail.")
+    if not m.name.endswith("__main__")
 ]
 
 

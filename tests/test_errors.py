@@ -30,12 +30,12 @@ import pytest
 from conftest import planar_saddle
 
 import serpentail as st
-from serpentail.cli import EXIT_CODES, main
-from serpentail.design import MAX_SUBSEGMENTS, MIN_CLEARANCE_M
+from serpentail.cli.app import EXIT_CODES, main
+from serpentail.design.tail import MAX_SUBSEGMENTS, MIN_CLEARANCE_M
 from serpentail.errors import ERROR_KINDS
-from serpentail.feasibility import FEASIBILITY_TOL_M, check_feasibility
-from serpentail.kinematics import forward_kinematics
-from serpentail.springs import spring_lengths
+from serpentail.model.kinematics import forward_kinematics
+from serpentail.model.springs import spring_lengths
+from serpentail.statics.feasibility import FEASIBILITY_TOL_M, check_feasibility
 
 ROOT = Path(__file__).parents[1]
 DOC = ROOT / "docs" / "errors.md"
@@ -59,7 +59,7 @@ def test_hierarchy_and_builtin_bases():
 def test_kinds_are_unique_and_every_failure_status_has_one():
     kinds = [cls.kind for cls in ERROR_KINDS.values()]
     assert len(set(kinds)) == len(kinds)
-    from serpentail.equilibrium import STATUSES
+    from serpentail.statics.equilibrium import STATUSES
 
     for status in STATUSES[1:]:
         assert status in ERROR_KINDS and status in EXIT_CODES
@@ -556,7 +556,7 @@ def write_docs() -> None:
 
 
 def test_a_linear_algebra_failure_inside_the_solver_is_reported_as_singular(paper, monkeypatch):
-    import serpentail.statics as statics
+    import serpentail.statics.solver as statics
 
     def broken(*args, **kwargs):
         raise np.linalg.LinAlgError("SVD did not converge")

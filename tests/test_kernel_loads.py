@@ -1,5 +1,5 @@
 """The compiled force view (serpentail.kernels.loads) against the numpy reference
-(serpentail.loads, gravity, kinematics) and against the energy view (virtual work)."""
+(serpentail.model.loads, gravity, kinematics) and against the energy view (virtual work)."""
 
 from __future__ import annotations
 
@@ -7,12 +7,12 @@ import math
 
 import numpy as np
 
-from serpentail.gravity import tail_com
 from serpentail.kernels import kernel_params
 from serpentail.kernels.loads import loads_kernel
-from serpentail.kinematics import forward_kinematics
-from serpentail.loads import axis_moments, body_loads, mount_wrench
-from serpentail.potential import evaluate
+from serpentail.model.gravity import tail_com
+from serpentail.model.kinematics import forward_kinematics
+from serpentail.model.loads import axis_moments, body_loads, mount_wrench
+from serpentail.statics.evaluation import evaluate
 
 N_SAMPLES = 8
 OUTPUTS = (

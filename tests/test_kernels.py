@@ -14,8 +14,6 @@ from scipy.linalg import null_space
 from scipy.optimize import nnls
 
 import serpentail as st
-from serpentail.cables import cable_pieces
-from serpentail.gravity import gravity_energy
 from serpentail.kernels import kernel_params
 from serpentail.kernels.guess import uniform_bend_guess_kernel
 from serpentail.kernels.linalg import (
@@ -27,11 +25,13 @@ from serpentail.kernels.linalg import (
     reduced_hessian_margin_kernel,
     solve_kernel,
 )
-from serpentail.kinematics import forward_kinematics
-from serpentail.loads import joint_moments
-from serpentail.potential import evaluate
-from serpentail.springs import spring_energy
-from serpentail.verification import verify
+from serpentail.model.cables import cable_pieces
+from serpentail.model.gravity import gravity_energy
+from serpentail.model.kinematics import forward_kinematics
+from serpentail.model.loads import joint_moments
+from serpentail.model.springs import spring_energy
+from serpentail.statics.evaluation import evaluate
+from serpentail.statics.verification import verify
 
 
 def test_evaluate_matches_the_numpy_references(any_design, rng, random_q):
@@ -234,7 +234,7 @@ def test_verify_flags_a_wrong_tension(paper):
 def test_fast_path_equals_the_full_sequence(name, monkeypatch):
     """The fast path (compiled Newton from the start) and the descent it skips (SLSQP,
     then the Newton polish) find the same equilibria on Section 5's cases."""
-    import serpentail.statics as statics
+    import serpentail.statics.solver as statics
     from serpentail.studies import paper_study
 
     guesses = statics.active_set_guesses

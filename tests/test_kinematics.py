@@ -12,9 +12,9 @@ from serpentail import (
     split_angles,
     straight_cable_lengths,
 )
-from serpentail.cables import cable_lengths_from_holes
-from serpentail.rotations import rot_x, rot_y
-from serpentail.springs import spring_anchor_positions, spring_lengths
+from serpentail.model.cables import cable_lengths_from_holes
+from serpentail.model.rotations import rot_x, rot_y
+from serpentail.model.springs import spring_anchor_positions, spring_lengths
 
 Z = np.array([0.0, 0.0, 1.0])
 

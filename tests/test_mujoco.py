@@ -21,12 +21,12 @@ import numpy as np
 import pytest
 
 import serpentail as st
-from serpentail.cables import hole_positions
-from serpentail.cli import main
-from serpentail.gravity import body_com_positions, body_masses, gravity_energy
-from serpentail.kinematics import forward_kinematics
+from serpentail.cli.app import main
+from serpentail.model.cables import hole_positions
+from serpentail.model.gravity import body_com_positions, body_masses, gravity_energy
+from serpentail.model.kinematics import forward_kinematics
+from serpentail.model.springs import spring_anchor_positions, spring_energy, spring_lengths
 from serpentail.mujoco import mjcf
-from serpentail.springs import spring_anchor_positions, spring_energy, spring_lengths
 
 #: Agreement required between MuJoCo's settled state and serpentail's exact solution.
 ANGLE_TOL_DEG = 1e-3

@@ -7,9 +7,9 @@ import pytest
 
 import serpentail as st
 from serpentail.errors import CommandError
-from serpentail.loads import joint_moments
-from serpentail.paper_claims import _second_order_sum_deg, section5_claims
-from serpentail.paper_method import enforced_cables, pull_to_tensions, solve_statics_paper
+from serpentail.model.loads import joint_moments
+from serpentail.reproduce.claims import _second_order_sum_deg, section5_claims
+from serpentail.statics.paper_method import enforced_cables, pull_to_tensions, solve_statics_paper
 
 
 @pytest.fixture(scope="module")

@@ -26,10 +26,10 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import serpentail as sp
-from serpentail.cables import cable_lengths_from_holes
-from serpentail.design_toml import dump_design, loads_design
-from serpentail.equilibrium import STATUSES
-from serpentail.potential import evaluate
+from serpentail.design.files import dump_design, loads_design
+from serpentail.model.cables import cable_lengths_from_holes
+from serpentail.statics.equilibrium import STATUSES
+from serpentail.statics.evaluation import evaluate
 
 # On a failure, hypothesis' pytest plugin imports libcst (when installed) to write a patch;
 # that import raises a DeprecationWarning, which filterwarnings = error turns into an

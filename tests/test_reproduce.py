@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from serpentail import CommandError, TailDesign
-from serpentail.cli import main
-from serpentail.reproduce import FIGURES, reproduce
+from serpentail.cli.app import main
+from serpentail.reproduce.report import FIGURES, reproduce
 from serpentail.studies import STUDY_NAMES, paper_study
 
 FIGURE_STEMS = (
@@ -279,7 +279,7 @@ def test_cli_reproduce_bad_study(tmp_path, capsys):
 
 def test_cli_reproduce_exit_3_when_an_exact_step_fails(tmp_path, capsys, monkeypatch):
     """Everything is written, but a failed exact step gives exit 3 and one stderr line."""
-    import serpentail.reproduce as rep
+    import serpentail.reproduce.report as rep
 
     real = rep.reproduce
 

@@ -28,8 +28,8 @@ from serpentail import (
     straight_cable_lengths,
     uniform_bend,
 )
-from serpentail.potential import evaluate
-from serpentail.springs import spring_energy
+from serpentail.model.springs import spring_energy
+from serpentail.statics.evaluation import evaluate
 
 #: Cable permutation of the paper tail under the mirror y -> -y (hole angle theta -> -theta):
 #: 1-1 (0 deg) and 2-1 (180 deg) stay, 1-2 (120) <-> 1-3 (240), 2-2 (300) <-> 2-3 (60).

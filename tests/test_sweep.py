@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import serpentail as st
-from serpentail.cli import main
+from serpentail.cli.app import main
 from serpentail.studies import bend_study, paper_study
 
 DESIGNS = Path(__file__).parents[1] / "designs"

@@ -21,13 +21,13 @@ from serpentail import (
     straight_cable_lengths,
     uniform_bend,
 )
-from serpentail.potential import evaluate
+from serpentail.statics.evaluation import evaluate
 
 N_CONFIGS = 6
 
 
 def hand_mass_and_com(design, q):
-    """Total mass and COM from the design fields and the pose, without serpentail.gravity.
+    """Total mass and COM from the design fields and the pose, without serpentail.model.gravity.
 
     Joint-center masses sit at the joint centers; disk masses (segment override, tip
     disk last) sit ``offset`` from the disk center toward the base, along -R_dsk z.

@@ -12,7 +12,7 @@
         └── UnstableEquilibriumError only an unstable equilibrium, a stable one was asked for
 
 Each class has a ``kind`` (the ``status`` of a failed
-:class:`~serpentail.equilibrium.StaticEquilibrium`, and the ``error.kind`` of the CLI's
+:class:`~serpentail.statics.equilibrium.StaticEquilibrium`, and the ``error.kind`` of the CLI's
 JSON error object) and each instance carries the facts behind its one-line message:
 ``hint`` (what the user can try), and for solver failures the ``residuals``, the
 ``iterations`` and the unverified ``result``.  ``docs/errors.md`` lists every error with

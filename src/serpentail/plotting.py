@@ -39,8 +39,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 
-from .design import TailDesign
-from .kinematics import forward_kinematics, split_angles
+from .design.tail import TailDesign
+from .model.kinematics import forward_kinematics, split_angles
 from .sweep import SweepResult
 
 __all__ = [

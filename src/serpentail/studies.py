@@ -23,10 +23,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .cables import cable_lengths, straight_cable_lengths
-from .design import TailDesign
+from .design.tail import TailDesign
 from .errors import CommandError
-from .kinematic_model import uniform_bend
+from .model.cables import cable_lengths, straight_cable_lengths
+from .model.kinematic_model import uniform_bend
 from .sweep import SweepResult, sweep
 
 __all__ = ["Study", "STUDY_NAMES", "paper_study", "run_study", "bend_study"]

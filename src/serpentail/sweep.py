@@ -22,16 +22,16 @@ from pathlib import Path
 
 import numpy as np
 
-from .design import TailDesign
-from .equilibrium import StaticEquilibrium, Tolerances
+from .design.tail import TailDesign
 from .errors import CommandError
 from .fileio import csv_text, write_atomic
 from .kernels import blas_threads_for, kernel_params
 from .kernels.sweep import warm_sweep_kernel
-from .kinematics import split_angles
-from .kkt import TENSION_RULES
-from .statics import solve_statics
-from .verification import equilibrium_from_check
+from .model.kinematics import split_angles
+from .statics.equilibrium import StaticEquilibrium, Tolerances
+from .statics.kkt import TENSION_RULES
+from .statics.solver import solve_statics
+from .statics.verification import equilibrium_from_check
 
 __all__ = ["SweepResult", "sweep", "METHODS", "PLANAR_TOL_DEG"]
 
@@ -303,7 +303,7 @@ def sweep(
         Kinematic-model joint angles of each command, kept for plots and CSVs [rad].
     method : {"exact", "paper"}
         The exact statics (:func:`serpentail.solve_statics`) or the paper's procedure
-        (:func:`serpentail.paper_method.solve_statics_paper`).
+        (:func:`serpentail.statics.paper_method.solve_statics_paper`).
     continuation : bool
         Warm-start each step from the previous result (default).  A failed warm start
         is retried from the step's own initial guess.

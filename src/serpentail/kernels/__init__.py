@@ -1,7 +1,7 @@
 """Compiled (numba) kernels of the numerical core, single configuration, no temporaries.
 
-The numpy modules (:mod:`serpentail.kinematics`, :mod:`serpentail.cables`,
-:mod:`serpentail.springs`, :mod:`serpentail.gravity`, :mod:`serpentail.loads`) are the
+The numpy modules (:mod:`serpentail.model.kinematics`, :mod:`serpentail.model.cables`,
+:mod:`serpentail.model.springs`, :mod:`serpentail.model.gravity`, :mod:`serpentail.model.loads`) are the
 batched reference implementations; these kernels compute the same quantities for one
 configuration at a time, fast enough for a solver loop, and are tested against them
 (tests/test_kernels.py).  Why numba: docs/performance.md.

@@ -1,5 +1,5 @@
 """Compiled self-check of a candidate equilibrium: every residual of
-:class:`serpentail.equilibrium.Residuals`, the stability margin and the loads, in one call.
+:class:`serpentail.statics.equilibrium.Residuals`, the stability margin and the loads, in one call.
 
 The joint moments come from the force recursion (:func:`.loads.loads_kernel`), not from
 the energy gradient the solver used; the stability margin is the smallest eigenvalue of

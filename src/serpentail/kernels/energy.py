@@ -1,8 +1,8 @@
 """Compiled energy view at one configuration: V, its gradient and Hessian, the cable
 lengths, their Jacobian and per-subsegment Hessian blocks.
 
-The same closed forms as the numpy modules (:mod:`serpentail.gravity`,
-:mod:`serpentail.springs`, :mod:`serpentail.cables`), written as loops without temporary
+The same closed forms as the numpy modules (:mod:`serpentail.model.gravity`,
+:mod:`serpentail.model.springs`, :mod:`serpentail.model.cables`), written as loops without temporary
 arrays; see those modules for the formulas.
 """
 

@@ -1,6 +1,6 @@
 """Compiled uniform-bend start: the kinematic model of Sec. 4.1, segment by segment.
 
-The same problem as :func:`serpentail.kinematic_model.solve_kinematic` with every cable of
+The same problem as :func:`serpentail.model.kinematic_model.solve_kinematic` with every cable of
 a segment used in least squares: segment ``j`` bends by one ``(beta_j, gamma_j)`` in every
 subsegment, the segments before it are already solved and those after it are straight.
 A damped Gauss-Newton iteration (two unknowns) solves each segment.

@@ -1,5 +1,5 @@
 """Small dense linear algebra for the compiled solver: null spaces, multipliers, NNLS and
-the reduced-Hessian test (the compiled counterparts of :mod:`serpentail.kkt`)."""
+the reduced-Hessian test (the compiled counterparts of :mod:`serpentail.statics.kkt`)."""
 
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ EPS = float(np.finfo(np.float64).eps)
 @njit(cache=True)
 def constraint_normals_kernel(jac, active, stop_sign):
     """Rows: gradients of the active constraints, cables first, then stops
-    (:func:`serpentail.kkt.constraint_normals`).
+    (:func:`serpentail.statics.kkt.constraint_normals`).
 
     Parameters
     ----------
@@ -331,7 +331,7 @@ def nnls_kernel(a, b, max_iter):
 @njit(cache=True)
 def multipliers_kernel(grad, normals):
     """Non-negative ``lam`` that best satisfies ``grad + normals^T lam = 0``; the rule of
-    :func:`serpentail.kkt.multipliers` (minimum norm if non-negative, else NNLS).
+    :func:`serpentail.statics.kkt.multipliers` (minimum norm if non-negative, else NNLS).
 
     Returns ``(lam, rule)`` with ``rule`` one of :data:`RULE_UNIQUE`,
     :data:`RULE_MINIMUM_NORM`, :data:`RULE_NNLS`.
@@ -351,7 +351,7 @@ def multipliers_kernel(grad, normals):
 @njit(cache=True)
 def reduced_hessian_margin_kernel(hess, normals):
     """Smallest eigenvalue of ``hess`` on the null space of ``normals`` and its direction
-    (:func:`serpentail.kkt.reduced_hessian_margin`); ``inf`` when that space is {0}."""
+    (:func:`serpentail.statics.kkt.reduced_hessian_margin`); ``inf`` when that space is {0}."""
     n = hess.shape[0]
     z = null_space_kernel(normals, n)
     if z.shape[1] == 0:

@@ -1,6 +1,6 @@
 """Compiled force view at one configuration: the tip-to-base recursion of internal loads.
 
-The same construction as :mod:`serpentail.loads` (Eqs. 10-28), written as loops without
+The same construction as :mod:`serpentail.model.loads` (Eqs. 10-28), written as loops without
 temporary arrays: world-frame forces on every body (gravity at the COMs, the springs at
 their Table 1 anchors, the cables at the holes), their moments about the base origin, and
 the suffix sums from the tip to the base.  It does not use the energy derivatives of
@@ -61,7 +61,7 @@ def loads_kernel(q, tensions, params):
     -------
     moments : ndarray (2N,)
         Axis component of the internal moment at every joint (Eq. 10) [N m], as
-        :func:`serpentail.loads.joint_moments`.
+        :func:`serpentail.model.loads.joint_moments`.
     mount_force_N, mount_moment_Nm : ndarray (3,)
         Total load of the tail on its mount, about the base origin (through the first
         joint, the first springs and the cable eyelets).

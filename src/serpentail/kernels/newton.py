@@ -15,7 +15,7 @@ converges quadratically.
 :func:`active_set_kernel` is the primal-dual loop around it: a joint reaching its stop is
 held there, a constraint whose multiplier has the wrong sign is released, and a cable
 longer than commanded is added, until every complementarity condition holds.  The caller
-then checks the result independently (:mod:`serpentail.verification`).
+then checks the result independently (:mod:`serpentail.statics.verification`).
 """
 
 from __future__ import annotations

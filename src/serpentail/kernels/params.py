@@ -6,8 +6,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..design import TailDesign
-from ..springs import spring_coefficients
+from ..design.tail import TailDesign
+from ..model.springs import spring_coefficients
 
 __all__ = ["KernelParams", "kernel_params"]
 
@@ -26,7 +26,7 @@ class KernelParams(NamedTuple):
         1.0 where subsegment ``i`` carries cable ``c``.
     spring_c0_m2, spring_p_m2, spring_q_m2 : ndarray (2, 2)
         Closed-form spring coefficients ``[joint type (beta, gamma), spring n]`` [m^2]
-        (:mod:`serpentail.springs`).
+        (:mod:`serpentail.model.springs`).
     stiffness_N_per_m, preload_N : ndarray (N,)
         Spring stiffness and preload of every subsegment.
     spring_rest_length_m : float

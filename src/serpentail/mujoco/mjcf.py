@@ -25,9 +25,9 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from ..cables import check_cable_lengths, straight_cable_lengths
-from ..design import TailDesign, check_number
+from ..design.tail import TailDesign, check_number
 from ..errors import CommandError, DesignError
+from ..model.cables import check_cable_lengths, straight_cable_lengths
 
 __all__ = [
     "SimulationOptions",

@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..cables import check_cable_lengths
-from ..design import TailDesign
+from ..design.tail import TailDesign
 from ..errors import CommandError
+from ..model.cables import check_cable_lengths
 from ._import import require_mujoco
 from .mjcf import (
     SimulationOptions,

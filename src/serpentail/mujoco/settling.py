@@ -4,7 +4,7 @@ This is an independent check of :func:`serpentail.solve_statics`: the springs, g
 cable routing are evaluated by MuJoCo (spatial tendons through sites, its own Newton-Euler
 dynamics), the cables are MuJoCo's unilateral tendon limits and the stops its joint
 limits.  Only the *result* goes through serpentail's self-check
-(:func:`serpentail.verification.verify`), so that it carries the same fields as an exact
+(:func:`serpentail.statics.verification.verify`), so that it carries the same fields as an exact
 solve.
 
 The settling model
@@ -39,12 +39,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..cables import check_cable_lengths
-from ..design import TailDesign
-from ..equilibrium import StaticEquilibrium, Tolerances
+from ..design.tail import TailDesign
 from ..errors import CommandError
-from ..potential import evaluate
-from ..verification import verify
+from ..model.cables import check_cable_lengths
+from ..statics.equilibrium import StaticEquilibrium, Tolerances
+from ..statics.evaluation import evaluate
+from ..statics.verification import verify
 from ._import import require_mujoco
 from .mjcf import SimulationOptions, to_mjcf
 from .model import TailIndex, constraint_forces, set_cable_lengths, tail_index, tendon_jacobian

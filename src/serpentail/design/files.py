@@ -1,6 +1,6 @@
 """Read and write tail designs as TOML files (mm, g, deg).
 
-A design file describes one :class:`~serpentail.design.TailDesign`.  Inside the package
+A design file describes one :class:`~serpentail.design.tail.TailDesign`.  Inside the package
 everything is SI; the file uses the units a designer measures in, and every key carries its
 unit.  :func:`load_design` reads a file, checks every value in the units of the file and
 converts to SI; :func:`dump_design` writes a design back in the same layout.
@@ -70,13 +70,13 @@ key                                       unit   rule, default            TailDe
 * ``cable_angles_deg`` is a non-empty array of at most 36 numbers from -720 to 720; two
   cables of a segment may not share a hole, i.e. no two angles may be equal modulo 360 deg.
 * The tail has at most 200 subsegments in all.
-* The geometry must be buildable (:func:`serpentail.design.check_geometry`): the spring
+* The geometry must be buildable (:func:`serpentail.design.tail.check_geometry`): the spring
   anchors may not coincide or cross (``springs.disk_offset_mm + springs.joint_offset_mm``
   must be less than both link lengths of ``[geometry]``), no spring may get shorter than
   0.1 mm within the joint range, and neighbouring disks must clear each other by 0.1 mm at
   the cable holes with both joints at ``joint_limit_deg``.
 * The optional top-level defaults (9.81 m/s^2 and 35 deg) are those of
-  :class:`~serpentail.design.TailDesign`; a missing key takes the dataclass default.
+  :class:`~serpentail.design.tail.TailDesign`; a missing key takes the dataclass default.
 * Integers and floats are both accepted for numbers (``40`` and ``40.0``);
   ``subsegments`` must be a whole number (``3`` or ``3.0``).  Booleans, strings, dates,
   arrays and tables are rejected where a number is expected.
@@ -92,7 +92,7 @@ the few floats that no short decimal reaches, it writes a longer one (more than 
 significant digits, converted in exact decimal arithmetic, angles too), so
 ``load_design(dump_design(d)) == d`` for every design.
 
-Realistic ranges (``REALISTIC_RANGES`` in :mod:`serpentail.design`): a value that passes
+Realistic ranges (``REALISTIC_RANGES`` in :mod:`serpentail.design.tail`): a value that passes
 its rule but lies outside them (a length over 1000 mm or under 0.1 mm, a mass over
 10 kg, ...) is almost always a unit slip and is rejected, with the converted value when
 that fits (``geometry.hole_radius_mm = 0.034 mm: ... did you give m? ... = 34 mm``).  A
@@ -106,7 +106,7 @@ Messages about a value name its key path, the value as written, its unit and wha
 allowed, e.g. ``segments[2].spring_stiffness_N_per_m = 0.0 N/m: must be > 0 N/m``.
 Segment and cable numbers in key paths are 1-based (``segments[1]`` is the segment at the
 base, ``segments[1].cable_angles_deg[2]`` its second cable), matching the cable names
-``"1-2"`` of :attr:`~serpentail.design.TailDesign.cable_names`.  Whatever the bytes of the
+``"1-2"`` of :attr:`~serpentail.design.tail.TailDesign.cable_names`.  Whatever the bytes of the
 file, :func:`load_design` raises nothing but ``DesignError`` (an argument that is not a path
 at all raises ``TypeError``).
 """
@@ -126,7 +126,9 @@ from dataclasses import dataclass
 from decimal import Decimal, localcontext
 from pathlib import Path
 
-from .design import (
+from ..errors import DesignError
+from ..fileio import write_atomic
+from .tail import (
     DUPLICATE_ANGLE_TOL_RAD,
     MAX_CABLES_PER_SEGMENT,
     REALISTIC_RANGES,
@@ -138,8 +140,6 @@ from .design import (
     check_number,
     duplicate_angle,
 )
-from .errors import DesignError
-from .fileio import write_atomic
 
 __all__ = ["load_design", "loads_design", "dump_design"]
 
@@ -429,7 +429,7 @@ def _unit_variant_hint(key: str, value: object, specs: tuple[_Key, ...]) -> str:
 
 
 def _number(path: str, value: object, spec: _Key) -> float | int:
-    """Check one number in file units with :func:`~serpentail.design.check_number`."""
+    """Check one number in file units with :func:`~serpentail.design.tail.check_number`."""
     allowed = allowed_text(spec.rule, spec.realistic, spec.unit)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         kind = "an integer" if spec.integer else "a number"

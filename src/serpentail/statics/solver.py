@@ -8,11 +8,11 @@ finds it"):
 1. a start: the previous result (warm start) or the uniform-bend configuration that
    best meets the commands (the paper's own initial guess);
 2. the fast path: an active-set Newton method on the KKT equations with the exact
-   Hessian (:mod:`serpentail.active_set`, compiled), which adds and releases cables and
+   Hessian (:mod:`serpentail.statics.active_set`, compiled), which adds and releases cables and
    stops until every complementarity condition holds: from the warm start's active set,
    else from the active set read off the start (the load-carrying near-taut cables
    first); a verified stable result is returned at once;
-3. only if that fails: feasibility (:mod:`serpentail.feasibility`: commands that no
+3. only if that fails: feasibility (:mod:`serpentail.statics.feasibility`: commands that no
    configuration within the joint limits can meet are reported with the cables
    involved, their shortfall and the nearest feasible command), then SLSQP with exact
    gradients to locate the active set and the same Newton polish (and, failing that,
@@ -21,7 +21,7 @@ finds it"):
    negative curvature and a new solve (this breaks mirror symmetry when it must).
 
 Every result is checked against its own equilibrium (through the force recursion, the
-compiled counterpart of :mod:`serpentail.loads`, independent of the energy derivatives
+compiled counterpart of :mod:`serpentail.model.loads`, independent of the energy derivatives
 the solver used) and complementarity conditions.
 
 Failures are returned, not raised: the result has ``success = False`` and a ``status``
@@ -41,11 +41,8 @@ import warnings
 import numpy as np
 from scipy.optimize import minimize
 
-from .active_set import Candidate, active_set_guesses, solve_active_set
-from .cables import check_cable_lengths
-from .design import TailDesign
-from .equilibrium import Residuals, StaticEquilibrium, Tolerances
-from .errors import (
+from ..design.tail import TailDesign
+from ..errors import (
     CommandError,
     ConvergenceError,
     InfeasibleCommandError,
@@ -53,12 +50,15 @@ from .errors import (
     SolverError,
     UnstableEquilibriumError,
 )
+from ..kernels import blas_threads_for, kernel_params
+from ..kernels.check import finish_kernel
+from ..kernels.guess import uniform_bend_guess_kernel
+from ..model.cables import check_cable_lengths
+from .active_set import Candidate, active_set_guesses, solve_active_set
+from .equilibrium import Residuals, StaticEquilibrium, Tolerances
+from .evaluation import Evaluation, evaluate
 from .feasibility import FEASIBILITY_TOL_M, check_feasibility, describe, least_violation
-from .kernels import blas_threads_for, kernel_params
-from .kernels.check import finish_kernel
-from .kernels.guess import uniform_bend_guess_kernel
 from .kkt import TENSION_RULES
-from .potential import Evaluation, evaluate
 from .verification import equilibrium_from_check, verify
 
 __all__ = ["Tolerances", "Residuals", "StaticEquilibrium", "solve_statics", "require_success"]
@@ -324,7 +324,7 @@ def solve_statics(
     method : {"exact", "paper"}
         ``"exact"`` (default): the unilateral statics described above.  ``"paper"``: the
         paper's own procedure of Sec. 4.2 (two enforced cable lengths per segment, DOF
-        reduction), :func:`serpentail.paper_method.solve_statics_paper`, for comparison;
+        reduction), :func:`serpentail.statics.paper_method.solve_statics_paper`, for comparison;
         its result is checked the same way, and ``require_stable`` and
         ``max_saddle_escapes`` do not apply to it.
 

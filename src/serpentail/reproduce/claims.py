@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from .cables import cable_lengths
-from .kinematics import forward_kinematics
-from .sweep import SweepResult
+from ..model.cables import cable_lengths
+from ..model.kinematics import forward_kinematics
+from ..sweep import SweepResult
 
 __all__ = ["Claim", "section5_claims"]
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .design import TailDesign
+from ..design.tail import TailDesign
 from .kinematics import TailPose
 
 __all__ = ["spring_lengths", "spring_energy", "spring_anchor_positions"]

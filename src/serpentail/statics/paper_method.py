@@ -9,7 +9,7 @@ enforced cable lengths per segment (Eq. 9).  Joint limits by DOF reduction: afte
 root solve, the joint furthest past its stop is fixed there and removed, and the solve is
 repeated; a fixed joint is never released.
 
-The result is checked like any other (:func:`serpentail.verification.verify`): a
+The result is checked like any other (:func:`serpentail.statics.verification.verify`): a
 solution of the paper's equations that is not a physical equilibrium (a stretched
 unenforced cable, a stop that would have to pull, a tensioned cable not at its length)
 is returned with ``success=False`` and the reason.  See ``docs/model.md`` and the
@@ -24,12 +24,12 @@ from dataclasses import replace
 import numpy as np
 from scipy.optimize import nnls, root
 
-from .cables import check_cable_lengths
-from .design import TailDesign
+from ..design.tail import TailDesign
+from ..errors import CommandError
+from ..model.cables import check_cable_lengths
+from ..model.kinematic_model import solve_kinematic
 from .equilibrium import StaticEquilibrium, Tolerances
-from .errors import CommandError
-from .kinematic_model import solve_kinematic
-from .potential import evaluate
+from .evaluation import evaluate
 from .verification import verify
 
 __all__ = ["solve_statics_paper", "enforced_cables", "pull_to_tensions", "MAX_REDUCTIONS"]

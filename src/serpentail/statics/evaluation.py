@@ -1,7 +1,8 @@
-"""Total potential energy of the tail (gravity plus springs) and the Lagrangian Hessian.
+"""Energy, cable lengths and their exact derivatives at one configuration (compiled).
 
-This is the energy view of the statics: equilibria are the KKT points of
-``min V(q)`` subject to ``L_c(q) <= L_c,cmd`` and ``|q| <= limit`` (MODEL_NOTES).
+The single-configuration view a Newton step needs: computed by the compiled kernel
+:func:`serpentail.kernels.energy.evaluate_kernel`, tested against the batched numpy
+references of :mod:`serpentail.model` (gravity, springs, cables).
 """
 
 from __future__ import annotations
@@ -10,14 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .design import TailDesign
-from .gravity import gravity_energy
-from .kernels import kernel_params
-from .kernels.energy import evaluate_kernel, lagrangian_hessian_kernel
-from .kinematics import forward_kinematics
-from .springs import spring_energy
+from ..design.tail import TailDesign
+from ..kernels import kernel_params
+from ..kernels.energy import evaluate_kernel, lagrangian_hessian_kernel
 
-__all__ = ["Evaluation", "evaluate", "potential_energy"]
+__all__ = ["Evaluation", "evaluate"]
 
 
 @dataclass(frozen=True)
@@ -48,18 +46,12 @@ class Evaluation:
         )
 
 
-def potential_energy(design: TailDesign, q: np.ndarray) -> np.ndarray:
-    """Gravity plus spring potential, ``(...)`` [J], batched over ``q`` ``(..., 2N)``."""
-    pose = forward_kinematics(design, q)
-    return gravity_energy(design, pose) + spring_energy(design, q)
-
-
 def evaluate(design: TailDesign, q: np.ndarray, order: int = 2) -> Evaluation:
     """Energy, cable lengths and exact derivatives at one configuration ``q`` (2N,).
 
     Computed by the compiled kernel :func:`serpentail.kernels.energy.evaluate_kernel`
-    (the closed forms of :mod:`serpentail.gravity`, :mod:`serpentail.springs` and
-    :mod:`serpentail.cables`, which are the batched numpy references it is tested
+    (the closed forms of :mod:`serpentail.model.gravity`, :mod:`serpentail.model.springs` and
+    :mod:`serpentail.model.cables`, which are the batched numpy references it is tested
     against).  ``hess`` and ``cable_hess_blocks`` are None for ``order`` < 2.
     """
     q = np.ascontiguousarray(q, dtype=float)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .design import TailDesign
+from ..design.tail import TailDesign
 from .kinematics import TailPose, join_axes
 
 __all__ = ["body_masses", "body_com_positions", "gravity_energy", "tail_com"]

@@ -55,17 +55,18 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize
 
-from . import __version__
-from .cables import cable_lengths, check_cable_lengths, straight_cable_lengths
-from .design import TailDesign
-from .errors import CommandError
-from .kernels.linalg import LAPACK_MIN_SIZE
-from .kinematic_model import solve_kinematic, uniform_bend
-from .kkt import constraint_normals, multipliers, reduced_hessian_margin
-from .potential import evaluate, potential_energy
-from .statics import solve_statics
-from .studies import STUDY_NAMES, Study, bend_study, paper_study
-from .sweep import sweep
+from .._version import __version__
+from ..design.tail import TailDesign
+from ..errors import CommandError
+from ..kernels.linalg import LAPACK_MIN_SIZE
+from ..model.cables import cable_lengths, check_cable_lengths, straight_cable_lengths
+from ..model.kinematic_model import solve_kinematic, uniform_bend
+from ..model.potential import potential_energy
+from ..statics.evaluation import evaluate
+from ..statics.kkt import constraint_normals, multipliers, reduced_hessian_margin
+from ..statics.solver import solve_statics
+from ..studies import STUDY_NAMES, Study, bend_study, paper_study
+from ..sweep import sweep
 
 __all__ = [
     "BenchConfig",
@@ -607,8 +608,8 @@ def solve_slsqp_fd(
     :func:`scipy.optimize.minimize` (``method="SLSQP"``, no ``jac``: scipy's 2-point
     finite differences for the gradient and the constraint Jacobian), from
     :func:`uniform_bend_guess`.  The tensions are the non-negative multipliers
-    (:func:`serpentail.kkt.multipliers`) of the constraints active at the end point,
-    with the exact gradient and Jacobian of :func:`serpentail.potential.evaluate`.
+    (:func:`serpentail.statics.kkt.multipliers`) of the constraints active at the end point,
+    with the exact gradient and Jacobian of :func:`serpentail.model.potential.evaluate`.
 
     Parameters
     ----------
@@ -685,7 +686,7 @@ def mujoco_missing() -> str | None:
 
 
 def _settle(case: Case):
-    from .mujoco import settle
+    from ..mujoco import settle
 
     return settle(case.design, case.lengths_m)
 
@@ -1094,7 +1095,7 @@ def blas_limit_overhead(n_joints: int, calls: int = 200) -> dict:
         threads of each loaded library inside the limit and after it) and ``median_us``
         (entering and leaving the limit once, median of ``calls``).
     """
-    from .kernels import blas_threads_for
+    from ..kernels import blas_threads_for
 
     def pools():
         return [p["num_threads"] for p in (_blas_pools() or [])]
@@ -1185,7 +1186,7 @@ def _dispatchers() -> dict[tuple[str, str], str]:
 
     out = {}
     for mod_name in KERNEL_MODULES:
-        mod = importlib.import_module(f"{__package__}.kernels.{mod_name}")
+        mod = importlib.import_module(f"serpentail.kernels.{mod_name}")
         for name, obj in vars(mod).items():
             if isinstance(obj, Dispatcher) and obj.py_func.__module__ == mod.__name__:
                 code = obj.py_func.__code__
@@ -1299,7 +1300,7 @@ def kernel_breakdown(calls: int = 2000, sweep_calls: int = 20) -> list[dict]:
 
     At step :data:`KERNEL_STEP` (parallel bend 15.0 deg) of the parallel sweep 0 -> 30 deg
     in 0.1 deg steps (:func:`fine_parallel_study`), with the arguments that
-    :mod:`serpentail.statics`, :mod:`serpentail.verification` and :mod:`serpentail.sweep`
+    :mod:`serpentail.statics.solver`, :mod:`serpentail.statics.verification` and :mod:`serpentail.sweep`
     pass: the converged solution ``q``, its taut cables (bool), stop signs (int64) and
     tensions, contiguous float arrays.  Each kernel is compiled (or loaded from the cache)
     by a first call, then called ``calls`` times (``sweep_calls`` for the whole sweep),
@@ -1312,19 +1313,19 @@ def kernel_breakdown(calls: int = 2000, sweep_calls: int = 20) -> list[dict]:
         ``min_us``, ``calls`` and ``info`` (e.g. Newton iterations); the whole-sweep row
         also ``per_step_us``.
     """
-    from .equilibrium import Tolerances
-    from .kernels import kernel_params
-    from .kernels.check import check_kernel, finish_kernel
-    from .kernels.energy import evaluate_kernel, lagrangian_hessian_kernel
-    from .kernels.guess import uniform_bend_guess_kernel
-    from .kernels.linalg import (
+    from ..kernels import kernel_params
+    from ..kernels.check import check_kernel, finish_kernel
+    from ..kernels.energy import evaluate_kernel, lagrangian_hessian_kernel
+    from ..kernels.guess import uniform_bend_guess_kernel
+    from ..kernels.linalg import (
         multipliers_kernel,
         null_space_kernel,
         reduced_hessian_margin_kernel,
     )
-    from .kernels.loads import loads_kernel
-    from .kernels.newton import active_set_kernel, guess_active_set_kernel, newton_kernel
-    from .kernels.sweep import warm_sweep_kernel
+    from ..kernels.loads import loads_kernel
+    from ..kernels.newton import active_set_kernel, guess_active_set_kernel, newton_kernel
+    from ..kernels.sweep import warm_sweep_kernel
+    from ..statics.equilibrium import Tolerances
 
     study = fine_parallel_study(30.0, 0.1)
     k = KERNEL_STEP

@@ -7,7 +7,7 @@ paper's tail refined to 2 x 3 ... 2 x 48 subsegments; prints one table of times 
 ratios to serpentail cold, the scaling with its fitted exponents, the agreement between
 the methods, and the machine; with ``--profile`` also a cProfile of cold solves and the
 time of every compiled kernel (docs/cli.md, docs/performance.md, benchmarks/README.md;
-the measurements are in :mod:`serpentail.benchmark`)::
+the measurements are in :mod:`serpentail.bench.run`)::
 
     serpentail bench                    # the full run, under a minute
     serpentail bench --quick            # a smoke run, seconds
@@ -28,10 +28,10 @@ import sys
 import time
 from pathlib import Path
 
-from .benchmark import MAX_BUSY, BenchConfig, format_report, run_benchmark
-from .cli import EXIT_CODES, EXIT_OK
-from .errors import CommandError
-from .fileio import write_atomic
+from ..bench.run import MAX_BUSY, BenchConfig, format_report, run_benchmark
+from ..errors import CommandError
+from ..fileio import write_atomic
+from .app import EXIT_CODES, EXIT_OK
 
 NAME = "bench"
 HELP = (
@@ -83,7 +83,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def config_from_args(args) -> BenchConfig:
-    """The :class:`~serpentail.benchmark.BenchConfig` of the command-line options."""
+    """The :class:`~serpentail.bench.run.BenchConfig` of the command-line options."""
     changes: dict = {
         "mujoco": not args.no_mujoco,
         "baseline": not args.no_baseline,

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernels.linalg import (
+from ..kernels.linalg import (
     RULE_MINIMUM_NORM,
     RULE_NNLS,
     RULE_UNIQUE,

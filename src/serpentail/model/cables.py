@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .design import TailDesign
-from .errors import CommandError
+from ..design.tail import TailDesign
+from ..errors import CommandError
 from .kinematics import TailPose, forward_kinematics, split_angles
 from .rotations import rot_x_derivatives, rot_y_derivatives
 

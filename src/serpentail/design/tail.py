@@ -6,7 +6,7 @@ universal joint ``(beta_i, gamma_i)`` and ends at disk ``i``; disk 0 is the base
 the actuation module.  Every cable of segment ``j`` terminates at that segment's last disk.
 
 Inside the package everything is SI (m, kg, N, rad).  The TOML file (see
-:mod:`serpentail.design_toml`) uses mm, g and degrees, with the unit in every key.
+:mod:`serpentail.design.files`) uses mm, g and degrees, with the unit in every key.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import DesignError
+from ..errors import DesignError
 
 __all__ = [
     "Segment",
@@ -607,14 +607,14 @@ class TailDesign:
 
     @classmethod
     def from_toml(cls, path) -> TailDesign:
-        """Load a design from a TOML file (mm, g, deg); see :mod:`serpentail.design_toml`."""
-        from .design_toml import load_design
+        """Load a design from a TOML file (mm, g, deg); see :mod:`serpentail.design.files`."""
+        from .files import load_design
 
         return load_design(path)
 
     def to_toml(self, path=None) -> str:
         """Return the design as TOML text, and write it to ``path`` if given."""
-        from .design_toml import dump_design
+        from .files import dump_design
 
         return dump_design(self, path)
 

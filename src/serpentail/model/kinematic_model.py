@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
+from ..design.tail import TailDesign
+from ..errors import CommandError
 from .cables import cable_pieces, check_cable_lengths
-from .design import TailDesign
-from .errors import CommandError
 from .kinematics import JointAngles, join_angles
 
 __all__ = ["uniform_bend", "uniform_bend_rad", "solve_kinematic", "KinematicSolution"]

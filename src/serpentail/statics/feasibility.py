@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize
 
-from .design import TailDesign
-from .potential import evaluate
+from ..design.tail import TailDesign
+from .evaluation import evaluate
 
 __all__ = [
     "FEASIBILITY_TOL_M",

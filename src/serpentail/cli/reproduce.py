@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .studies import STUDY_NAMES
+from ..studies import STUDY_NAMES
 
 NAME = "reproduce"
 HELP = "reproduce the paper's Section 5: figures (PNG, SVG), CSVs and report.md"
@@ -43,8 +43,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
-    """Run :func:`serpentail.reproduce.reproduce`; print the files written."""
-    from .reproduce import reproduce  # matplotlib is imported only when needed
+    """Run :func:`serpentail.reproduce.report.reproduce`; print the files written."""
+    from ..reproduce.report import reproduce  # matplotlib is imported only when needed
 
     res = reproduce(
         args.out,

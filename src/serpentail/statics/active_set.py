@@ -15,10 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .design import TailDesign
+from ..design.tail import TailDesign
+from ..kernels import kernel_params
+from ..kernels.newton import active_set_kernel, guess_active_set_kernel
 from .equilibrium import Tolerances
-from .kernels import kernel_params
-from .kernels.newton import active_set_kernel, guess_active_set_kernel
 
 __all__ = ["Candidate", "active_set_guesses", "solve_active_set"]
 

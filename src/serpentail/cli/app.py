@@ -19,14 +19,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from . import __version__
-from .cables import cable_lengths, straight_cable_lengths
-from .design import TailDesign
-from .equilibrium import StaticEquilibrium
-from .errors import CommandError, InfeasibleCommandError, SerpentailError, SolverError
-from .kernels import compiled_on_disk
-from .kinematic_model import uniform_bend
-from .statics import require_success, solve_statics
+from .._version import __version__
+from ..design.tail import TailDesign
+from ..errors import CommandError, InfeasibleCommandError, SerpentailError, SolverError
+from ..kernels import compiled_on_disk
+from ..model.cables import cable_lengths, straight_cable_lengths
+from ..model.kinematic_model import uniform_bend
+from ..statics.equilibrium import StaticEquilibrium
+from ..statics.solver import require_success, solve_statics
 
 #: Printed on stderr before the first command after installation (docs/performance.md).
 FIRST_RUN_NOTE = (
@@ -55,7 +55,7 @@ EXIT_CODES: dict[str, int] = {
 #: ``NAME``, ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int`` (an exit code);
 #: it raises :class:`SerpentailError` subclasses for bad input or failed solves, which
 #: :func:`main` turns into one-line messages and exit codes.
-SUBCOMMAND_MODULES: tuple[str, ...] = ("cli_reproduce", "cli_sweep", "cli_mjcf", "cli_bench")
+SUBCOMMAND_MODULES: tuple[str, ...] = ("reproduce", "sweep", "export_mjcf", "bench")
 
 
 class _InputError(Exception):

@@ -9,15 +9,15 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from .cli import (
+from ..errors import CommandError
+from ..fileio import write_atomic
+from .app import (
     EXIT_OK,
     add_command_arguments,
     add_design_argument,
     design_from_args,
     lengths_from_args,
 )
-from .errors import CommandError
-from .fileio import write_atomic
 
 NAME = "export-mjcf"
 HELP = "write the tail as a MuJoCo MJCF model (cable commands become tendon length limits)"
@@ -52,7 +52,7 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     """Build the MJCF of the chosen design and command and write it to ``--output``."""
-    from .mujoco.mjcf import SimulationOptions, to_mjcf
+    from ..mujoco.mjcf import SimulationOptions, to_mjcf
 
     for flag, value, rule in (
         ("--timestep-ms", args.timestep_ms, ">0"),

@@ -36,11 +36,10 @@ from types import MappingProxyType
 
 import numpy as np
 
-from . import __version__
-from .equilibrium import StaticEquilibrium, Tolerances
-from .errors import CommandError
-from .fileio import csv_text
-from .plotting import (
+from .._version import __version__
+from ..errors import CommandError
+from ..fileio import csv_text
+from ..plotting import (
     figure_configurations,
     figure_family,
     figure_tension,
@@ -48,8 +47,9 @@ from .plotting import (
     side_view,
     step_status,
 )
-from .studies import STUDY_NAMES, paper_study
-from .sweep import SweepResult, write_text_atomic
+from ..statics.equilibrium import StaticEquilibrium, Tolerances
+from ..studies import STUDY_NAMES, paper_study
+from ..sweep import SweepResult, write_text_atomic
 
 __all__ = [
     "ReproduceResult",
@@ -80,7 +80,7 @@ class ReproduceResult:
         Each study's sweep by the exact statics and by the paper's procedure (Sec. 4.2;
         empty without ``method_comparison``), keyed by study name.
     claims : tuple
-        The ``Claim`` objects of :func:`serpentail.paper_claims.section5_claims` shown in
+        The ``Claim`` objects of :func:`serpentail.reproduce.claims.section5_claims` shown in
         the report (empty when they could not be evaluated).
     seconds : float
         Wall time of the whole run [s].
@@ -374,13 +374,9 @@ def _parameter_text(result: SweepResult, value: float | None = None) -> str:
 
 # ---------------------------------------------------------------------- report
 def _claims(exact: Mapping, paper: Mapping) -> tuple[tuple, str]:
-    """The claims of Sec. 5 (lazy import), or ``()`` and why they are missing."""
-    try:
-        from .paper_claims import section5_claims
-    except ModuleNotFoundError as exc:
-        if exc.name != f"{__package__}.paper_claims":
-            raise
-        return (), "the claims table needs `serpentail.paper_claims`, not installed here"
+    """The claims of Sec. 5, or ``()`` and why they are missing."""
+    from .claims import section5_claims
+
     missing = [n for n in STUDY_NAMES if n not in exact]
     try:
         return tuple(section5_claims(exact, paper or None)), ""

@@ -19,10 +19,10 @@ import sys
 
 import numpy as np
 
-from .cli import EXIT_CODES, EXIT_OK, add_design_argument, design_from_args
-from .errors import CommandError
-from .studies import STUDY_NAMES, Study, bend_study, paper_study
-from .sweep import METHODS, SweepResult
+from ..errors import CommandError
+from ..studies import STUDY_NAMES, Study, bend_study, paper_study
+from ..sweep import METHODS, SweepResult
+from .app import EXIT_CODES, EXIT_OK, add_design_argument, design_from_args
 
 NAME = "sweep"
 HELP = "a sweep of solves by continuation: a paper study or a uniform-bend command sweep"

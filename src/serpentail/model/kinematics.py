@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .design import TailDesign
+from ..design.tail import TailDesign
 from .rotations import rot_x, rot_y
 
 __all__ = ["JointAngles", "TailPose", "forward_kinematics", "split_angles", "join_angles"]

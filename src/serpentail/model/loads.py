@@ -6,7 +6,7 @@ and the cable forces at the holes (Eqs. 25-28).  The internal moment at joint ``
 moment about its joint center of every force on the bodies beyond it (Eqs. 11-15 summed
 tip to base), and its component along the joint axis is the residual of Eq. (10).
 
-It is independent of :mod:`serpentail.potential`; the two must satisfy the virtual-work
+It is independent of :mod:`serpentail.model.potential`; the two must satisfy the virtual-work
 identity ``joint_moments(q, T) = -dV/dq - J(q)^T T`` (tested).
 """
 
@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..design.tail import TailDesign
 from .cables import hole_positions
-from .design import TailDesign
 from .gravity import body_com_positions, body_masses
 from .kinematics import TailPose, forward_kinematics
 from .springs import spring_anchor_positions

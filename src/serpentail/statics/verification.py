@@ -2,20 +2,20 @@
 
 Given joint angles, tensions, the taut set and the stops, :func:`verify` recomputes the
 joint moments with the independent tip-to-base force recursion (the compiled
-:func:`serpentail.kernels.loads.loads_kernel`, tested against :mod:`serpentail.loads`),
+:func:`serpentail.kernels.loads.loads_kernel`, tested against :mod:`serpentail.model.loads`),
 the complementarity conditions and the reduced-Hessian stability test, and packs them
-into a :class:`~serpentail.equilibrium.StaticEquilibrium`.
+into a :class:`~serpentail.statics.equilibrium.StaticEquilibrium`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .design import TailDesign
+from ..design.tail import TailDesign
+from ..kernels import kernel_params
+from ..kernels.check import check_kernel
 from .equilibrium import Residuals, StaticEquilibrium, Tolerances
-from .kernels import kernel_params
-from .kernels.check import check_kernel
-from .potential import Evaluation
+from .evaluation import Evaluation
 
 __all__ = ["verify", "equilibrium_from_check"]
 
@@ -46,7 +46,7 @@ def verify(
     q : ndarray (2N,)
         Candidate joint angles [rad].
     ev : Evaluation
-        :func:`serpentail.potential.evaluate` at ``q`` (``order=2``).
+        :func:`serpentail.model.potential.evaluate` at ``q`` (``order=2``).
     tensions_N : ndarray (C,)
         Cable tensions [N] (0 for slack cables).
     taut : ndarray (C,) of bool

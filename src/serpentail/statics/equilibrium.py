@@ -7,8 +7,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .design import TailDesign
-from .kinematics import JointAngles
+from ..design.tail import TailDesign
+from ..model.kinematics import JointAngles
 
 if TYPE_CHECKING:  # pragma: no cover
     from .feasibility import Infeasibility
@@ -153,7 +153,7 @@ class StaticEquilibrium(JointAngles):
         For a failure, what the user can try ("" on success).
     infeasibility : Infeasibility or None
         For ``status == "infeasible"``: the cables that fall short, by how much, and the
-        nearest feasible command (:class:`serpentail.feasibility.Infeasibility`).
+        nearest feasible command (:class:`serpentail.statics.feasibility.Infeasibility`).
     """
 
     design: TailDesign = field(repr=False)

@@ -1,0 +1,1 @@
+"""``serpentail bench``: the speed of the statics, as ratios against baselines run alongside."""
