@@ -27,29 +27,17 @@ from ..model.cables import cable_lengths, straight_cable_lengths
 from ..model.kinematic_model import uniform_bend
 from ..statics.equilibrium import StaticEquilibrium
 from ..statics.solver import require_success, solve_statics
+from ._common import (
+    EXIT_CODES,
+    EXIT_INPUT,
+    EXIT_OK,
+)
 
 #: Printed on stderr before the first command after installation (docs/performance.md).
 FIRST_RUN_NOTE = (
     "serpentail: compiling the numerical kernels on first use (about a minute; they are "
     "cached on disk, later runs start in about a second)"
 )
-
-EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_NO_EQUILIBRIUM, EXIT_UNSTABLE = 0, 1, 2, 3, 4
-EXIT_INFEASIBLE, EXIT_SINGULAR, EXIT_INTERRUPTED = 5, 6, 130
-
-#: Exit code of every error kind (``SerpentailError.kind``, plus ``usage`` and ``internal``).
-EXIT_CODES: dict[str, int] = {
-    "usage": EXIT_INPUT,
-    "design": EXIT_INPUT,
-    "command": EXIT_INPUT,
-    "infeasible": EXIT_INFEASIBLE,
-    "solver": EXIT_NO_EQUILIBRIUM,
-    "not_converged": EXIT_NO_EQUILIBRIUM,
-    "unstable": EXIT_UNSTABLE,
-    "singular": EXIT_SINGULAR,
-    "internal": EXIT_INTERNAL,
-    "interrupted": EXIT_INTERRUPTED,
-}
 
 #: Further subcommands, one module each (relative to this package).  Each module defines
 #: ``NAME``, ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int`` (an exit code);

@@ -31,7 +31,7 @@ from pathlib import Path
 from ..bench.run import MAX_BUSY, BenchConfig, format_report, run_benchmark
 from ..errors import CommandError
 from ..fileio import write_atomic
-from .app import EXIT_CODES, EXIT_OK
+from ._common import EXIT_CODES, EXIT_OK
 
 NAME = "bench"
 HELP = (
