@@ -20,10 +20,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ..design.tail import TailDesign
 from .evaluation import evaluate
+from .symmetry import canonical_configuration
 
 __all__ = [
     "FEASIBILITY_TOL_M",
@@ -94,7 +94,7 @@ def least_violation(
     n_starts: int = N_STARTS,
     tol_m: float = FEASIBILITY_TOL_M,
 ) -> tuple[np.ndarray, float, int]:
-    """The configuration within the limits that comes closest to meeting the commands.
+    """Find the configuration within the limits that comes closest to meeting the commands.
 
     Parameters
     ----------
@@ -117,6 +117,8 @@ def least_violation(
     nit : int
         L-BFGS-B iterations spent.
     """
+    from scipy.optimize import minimize  # only for commands the start does not meet
+
     lim = design.joint_limit_rad
     rng = np.random.default_rng(0)
     fun = _excess(design, lcmd)
@@ -170,6 +172,9 @@ def check_feasibility(
     q, worst, nit = least_violation(design, lcmd, q0, n_starts=n_starts)
     if worst <= FEASIBILITY_TOL_M:
         return None
+    # A symmetric command has mirror-image least-violation configurations; which one the
+    # descent ends on is round-off.  Report the one the documented rule picks.
+    q, _ = canonical_configuration(design, lcmd, q)
     lengths = evaluate(design, q, order=1).lengths_m
     shortfall = np.maximum(lengths - lcmd, 0.0)
     involved = np.flatnonzero(shortfall > FEASIBILITY_TOL_M)

@@ -1,0 +1,199 @@
+"""Mirror symmetries of a design, and the rule that picks one of two mirror answers.
+
+A design is mirror-symmetric when flipping the sign of every ``gamma`` (or every
+``beta``, or both) maps cable paths onto cable paths and leaves the potential energy
+unchanged: ``L(S q) = P L(q)`` for a permutation ``P`` of the cables and ``V(S q) = V(q)``
+for every configuration ``q``.  The paper's tail has one such mirror, ``gamma -> -gamma``,
+which swaps cables 1-2 with 1-3 and 2-2 with 2-3.
+
+When a command is itself symmetric (``P L_cmd = L_cmd``), every answer ``q`` has a
+mirror image ``S q`` that is an equally good answer: the same energy, the same
+shortfalls, tensions permuted by ``P``.  Which of the two a search ends on depends on
+round-off, which differs between CPUs and BLAS builds.  :func:`canonical_configuration`
+removes that freedom by a documented rule (docs/model.md, "How the solver finds it"):
+
+1. a configuration within :data:`SYMMETRIC_Q_TOL_RAD` of its mirror image is replaced by
+   the exact midpoint ``(q + S q) / 2`` (the symmetric answer, with its odd angles exactly
+   zero);
+2. otherwise the mirror image is taken when the first odd joint angle, base to tip, whose
+   magnitude exceeds :data:`SIDE_THRESHOLD_RAD` is negative.  For ``gamma -> -gamma`` that
+   reads: the first clearly non-zero ``gamma`` is positive.
+
+The symmetries are found numerically once per design (:func:`design_mirrors`), from the
+batched numpy references of the model layer, so the rule needs no case analysis of hole
+angles, spring anchors or masses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from ..design.tail import TailDesign
+from ..model.cables import cable_lengths
+from ..model.potential import potential_energy
+
+__all__ = [
+    "MIRROR_TOL",
+    "SIDE_THRESHOLD_RAD",
+    "SYMMETRIC_COMMAND_TOL_M",
+    "SYMMETRIC_Q_TOL_RAD",
+    "Mirror",
+    "canonical_configuration",
+    "command_mirrors",
+    "design_mirrors",
+]
+
+#: Relative agreement of lengths and energies that makes a sign flip a symmetry of the
+#: design.  Round-off in the references is ~1e-16; a real asymmetry (a hole angle off by
+#: 1e-6 rad, a mass off by 1 mg) is orders of magnitude above this.
+MIRROR_TOL = 1e-10
+#: A command is symmetric when ``|P L_cmd - L_cmd|`` is below this [m] for every cable:
+#: far above round-off of commands built in mm or from joint angles, far below a
+#: deliberate difference (0.1 um).
+SYMMETRIC_COMMAND_TOL_M = 1e-10
+#: A configuration this close to its mirror image (max-norm) [rad] is the symmetric
+#: answer; the solvers' own tolerances are ~1e-10 rad.
+SYMMETRIC_Q_TOL_RAD = 1e-7
+#: The side is read off the first odd joint angle larger than this [rad] (about 0.06 mdeg).
+SIDE_THRESHOLD_RAD = 1e-6
+#: Seeded sample configurations on which a candidate symmetry is tested.
+N_SAMPLES = 6
+
+
+@dataclass(frozen=True)
+class Mirror:
+    """One sign-flip symmetry of a design.
+
+    Attributes
+    ----------
+    name : str
+        ``"gamma"``, ``"beta"`` or ``"beta+gamma"``: which joint angles change sign.
+    signs : ndarray, shape (2N,)
+        ``S`` as a vector: ``S q = signs * q``.
+    cable_permutation : ndarray of int, shape (C,)
+        ``P``: cable ``c`` of ``q`` is cable ``cable_permutation[c]`` of ``S q``, so
+        ``L(S q)[cable_permutation] = L(q)``.
+    """
+
+    name: str
+    signs: np.ndarray
+    cable_permutation: np.ndarray
+
+    def apply(self, q: np.ndarray) -> np.ndarray:
+        """Return the mirror image ``S q`` of configurations ``(..., 2N)`` [rad]."""
+        return self.signs * np.asarray(q, dtype=float)
+
+    def permute_cables(self, values: np.ndarray) -> np.ndarray:
+        """Return per-cable values ``(..., C)`` of ``q`` as the cables of ``S q`` carry them."""
+        out = np.empty_like(np.asarray(values, dtype=float))
+        out[..., self.cable_permutation] = values
+        return out
+
+
+def _candidate_signs(n_subsegments: int) -> dict[str, np.ndarray]:
+    beta_flip = np.tile([-1.0, 1.0], n_subsegments)
+    return {"gamma": -beta_flip, "beta": beta_flip, "beta+gamma": -np.ones(2 * n_subsegments)}
+
+
+def _permutation(lengths: np.ndarray, mirrored: np.ndarray, scale: float) -> np.ndarray | None:
+    """``P`` with ``mirrored[:, P] = lengths``, or None if no cable matches exactly."""
+    n_cables = lengths.shape[-1]
+    perm = np.full(n_cables, -1)
+    for c in range(n_cables):
+        close = np.flatnonzero(
+            np.all(np.abs(mirrored - lengths[:, [c]]) <= MIRROR_TOL * scale, axis=0)
+        )
+        if len(close) != 1:
+            return None
+        perm[c] = close[0]
+    if len(set(perm.tolist())) != n_cables:
+        return None
+    return perm
+
+
+@lru_cache(maxsize=64)
+def design_mirrors(design: TailDesign) -> tuple[Mirror, ...]:
+    """Find every sign-flip symmetry of ``design``: ``gamma``, ``beta``, ``beta+gamma``.
+
+    Parameters
+    ----------
+    design : TailDesign
+
+    Returns
+    -------
+    tuple of Mirror
+        Empty for an asymmetric design.  ``beta+gamma`` is listed only when neither
+        single flip is a symmetry (it is their product otherwise).
+    """
+    rng = np.random.default_rng(0)
+    lim = design.joint_limit_rad
+    q = rng.uniform(-lim, lim, (N_SAMPLES, design.n_joints))
+    lengths = cable_lengths(design, q)
+    energy = potential_energy(design, q)
+    scale = float(np.max(np.abs(lengths)))
+    energy_scale = max(float(np.max(np.abs(energy))), 1e-300)
+    found = []
+    for name, signs in _candidate_signs(design.n_subsegments).items():
+        if name == "beta+gamma" and found:
+            break
+        mirrored_q = signs * q
+        perm = _permutation(lengths, cable_lengths(design, mirrored_q), scale)
+        if perm is None:
+            continue
+        d_energy = np.max(np.abs(potential_energy(design, mirrored_q) - energy))
+        if d_energy <= MIRROR_TOL * energy_scale:
+            found.append(Mirror(name, signs, perm))
+    return tuple(found)
+
+
+def command_mirrors(design: TailDesign, lengths_m: np.ndarray) -> tuple[Mirror, ...]:
+    """Return the mirrors of ``design`` that leave the command ``lengths_m`` (C,) [m] unchanged."""
+    lcmd = np.asarray(lengths_m, dtype=float)
+    return tuple(
+        m
+        for m in design_mirrors(design)
+        if np.max(np.abs(lcmd[m.cable_permutation] - lcmd)) <= SYMMETRIC_COMMAND_TOL_M
+    )
+
+
+def _side(mirror: Mirror, q: np.ndarray) -> float:
+    """Sign of the first odd joint angle above :data:`SIDE_THRESHOLD_RAD` (0 if none)."""
+    odd = q[mirror.signs < 0]
+    big = np.flatnonzero(np.abs(odd) > SIDE_THRESHOLD_RAD)
+    return float(np.sign(odd[big[0]])) if len(big) else 0.0
+
+
+def canonical_configuration(
+    design: TailDesign, lengths_m: np.ndarray, q: np.ndarray
+) -> tuple[np.ndarray, tuple[Mirror, ...]]:
+    """Pick ``q`` or its mirror image by the documented rule, for a symmetric command.
+
+    Parameters
+    ----------
+    design : TailDesign
+    lengths_m : ndarray, shape (C,)
+        The command [m]; only the mirrors that leave it unchanged are used.
+    q : ndarray, shape (2N,)
+        An answer for that command [rad].
+
+    Returns
+    -------
+    q : ndarray, shape (2N,)
+        The canonical configuration [rad]: symmetrised if it was symmetric within
+        :data:`SYMMETRIC_Q_TOL_RAD`, else on the side the rule picks.
+    flipped : tuple of Mirror
+        The mirrors applied (empty: ``q`` returned as given or only symmetrised).
+    """
+    q = np.asarray(q, dtype=float)
+    flipped = []
+    for mirror in command_mirrors(design, lengths_m):
+        image = mirror.apply(q)
+        if np.max(np.abs(image - q)) <= SYMMETRIC_Q_TOL_RAD:
+            q = 0.5 * (q + image)  # odd angles exactly zero: q_i + (-q_i) = 0
+        elif _side(mirror, q) < 0:
+            q = image
+            flipped.append(mirror)
+    return q, tuple(flipped)
