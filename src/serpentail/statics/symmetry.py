@@ -10,7 +10,7 @@ When a command is itself symmetric (``P L_cmd = L_cmd``), every answer ``q`` has
 mirror image ``S q`` that is an equally good answer: the same energy, the same
 shortfalls, tensions permuted by ``P``.  Which of the two a search ends on depends on
 round-off, which differs between CPUs and BLAS builds.  :func:`canonical_configuration`
-removes that freedom by a documented rule (docs/model.md, "How the solver finds it"):
+removes that freedom by a documented rule (docs/model.md, "Mirror-symmetric answers"):
 
 1. a configuration within :data:`SYMMETRIC_Q_TOL_RAD` of its mirror image is replaced by
    the exact midpoint ``(q + S q) / 2`` (the symmetric answer, with its odd angles exactly
