@@ -85,7 +85,7 @@ def test_paper_procedure_equals_exact_statics_when_it_enforces_the_taut_cables(p
 
 
 def test_literal_procedure_at_the_baseline(paper):
-    """MODEL_NOTES: the literal Sec. 4.2 gives T_1-1 = 16.23 N with gamma up to 7 deg."""
+    """The literal Sec. 4.2 gives T_1-1 = 16.23 N with gamma up to 7 deg (docs/model.md)."""
     lengths = st.straight_cable_lengths(paper)
     pairs = enforced_cables(paper, lengths)
     assert pairs == [(1, 2), (2, 3)]

@@ -83,7 +83,7 @@ def __getattr__(name: str):
 
 
 def __dir__() -> list[str]:
-    """The public names and the loaded submodules."""
+    """List the public names and the loaded submodules."""
     return sorted(set(globals()) | set(__all__))
 
 

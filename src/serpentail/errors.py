@@ -64,6 +64,7 @@ class SerpentailError(Exception):
         return str(self.args[0]) if self.args else ""
 
     def details(self) -> dict[str, Any]:
+        """Return the facts of the error as JSON-ready values (the ``error`` object)."""
         """Facts behind the message, JSON-ready (units in the key names)."""
         return {}
 
@@ -136,6 +137,7 @@ class SolverError(_SolveFacts, SerpentailError, RuntimeError):
         self._keep_facts(residuals, iterations, result)
 
     def details(self) -> dict[str, Any]:
+        """Return the facts of the error as JSON-ready values (the ``error`` object)."""
         return self._facts()
 
 
@@ -146,8 +148,11 @@ class ConvergenceError(SolverError):
 
 
 class SingularSystemError(SolverError):
-    """The equations were singular: non-finite numbers, or an equilibrium that is not
-    isolated (zero curvature along a free direction)."""
+    """The equations were singular.
+
+    Non-finite numbers, or an equilibrium that is not isolated (zero curvature along a
+    free direction).
+    """
 
     kind = "singular"
 
@@ -168,6 +173,7 @@ class UnstableEquilibriumError(SolverError):
         self.stability_margin = stability_margin
 
     def details(self) -> dict[str, Any]:
+        """Return the facts of the error as JSON-ready values (the ``error`` object)."""
         out = super().details()
         if self.stability_margin is not None:
             out["stability_margin_Nm_per_rad"] = float(self.stability_margin)
@@ -212,6 +218,7 @@ class InfeasibleCommandError(_SolveFacts, CommandError):
         self._keep_facts(residuals, iterations, result)
 
     def details(self) -> dict[str, Any]:
+        """Return the facts of the error as JSON-ready values (the ``error`` object)."""
         nearest = self.nearest_feasible_lengths_m
         out: dict[str, Any] = {
             "cables": list(self.cables),

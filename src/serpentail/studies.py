@@ -83,7 +83,7 @@ def bend_study(
     parameter_name: str = "beta_kinematic",
     parameter_unit: str = "deg",
 ) -> Study:
-    """A command sweep of uniform-bend commands (the paper's recipe for cable lengths).
+    """Build a sweep of uniform-bend commands (the paper's recipe for cable lengths).
 
     Parameters
     ----------
@@ -210,7 +210,7 @@ STUDY_NAMES: tuple[str, ...] = tuple(_BUILDERS)
 
 
 def paper_study(name: str, design: TailDesign | None = None) -> Study:
-    """The paper's study ``name`` (see the module table) on ``design`` (default: Table 3)."""
+    """Return the paper's study ``name`` (see the module table) on ``design`` (default: Table 3)."""
     if name not in _BUILDERS:
         raise CommandError(f"study {name!r}: must be one of {', '.join(STUDY_NAMES)}")
     return _BUILDERS[name](TailDesign.paper() if design is None else design)

@@ -4,8 +4,8 @@ The tail's bodies, in chain order, are ``[joint center 1, disk 1, joint center 2
 (``2N`` bodies); joint ``m`` of the chain-ordered joint vector moves bodies ``m, m+1, ...``.
 Gravity acts along -x of the base frame, so ``V = g * sum(m_b * x_b)``.
 
-Disk COMs sit ``L_COM`` from the disk center toward the base (MODEL_NOTES reading of
-Eq. 16/17); the joint-center COM lies on both joint axes.
+Disk COMs sit ``L_COM`` from the disk center toward the base (the reading of
+Eq. 16/17 in docs/model.md, "Readings of the paper"); the joint-center COM lies on both joint axes.
 """
 
 from __future__ import annotations

@@ -11,7 +11,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from ..design.tail import TailDesign
 from ..errors import CommandError
@@ -164,6 +163,8 @@ def solve_kinematic(
         def jacobian(x, j=j, sel=sel):
             grad = cable_pieces(design, configuration(x), order=1).grad_m
             return grad[sel][:, slices[j], :].sum(axis=1)
+
+        from scipy.optimize import least_squares  # imported on first use: start-up time
 
         sol = least_squares(
             residual, np.zeros(2), jac=jacobian, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15

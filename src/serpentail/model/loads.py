@@ -60,7 +60,7 @@ def _unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def body_loads(design: TailDesign, q: np.ndarray, tensions_N: np.ndarray) -> BodyLoads:
-    """Applied forces on every body for one configuration and one set of tensions."""
+    """Compute the applied forces on every body for one configuration and set of tensions."""
     q = np.asarray(q, dtype=float)
     tensions_N = np.asarray(tensions_N, dtype=float)
     arr = design.arrays
@@ -125,8 +125,10 @@ def axis_moments(loads: BodyLoads) -> np.ndarray:
 
 
 def mount_wrench(loads: BodyLoads):
-    """``(force_N, moment_Nm, joint1_force_N, joint1_moment_Nm)`` on the mount; see
-    :func:`base_wrench`."""
+    """Return ``(force_N, moment_Nm, joint1_force_N, joint1_moment_Nm)`` on the mount.
+
+    See :func:`base_wrench`.
+    """
     joint_f = loads.force_N.sum(0)
     joint_m = loads.moment_Nm.sum(0)
     return (joint_f + loads.mount_force_N, joint_m + loads.mount_moment_Nm, joint_f, joint_m)

@@ -16,7 +16,7 @@ class MujocoNotInstalledError(SerpentailError, ImportError):
 
 
 def require_mujoco():
-    """The ``mujoco`` module; raises :class:`MujocoNotInstalledError` if it is missing."""
+    """Return the ``mujoco`` module; raise :class:`MujocoNotInstalledError` if it is missing."""
     try:
         return importlib.import_module("mujoco")
     except ImportError as exc:

@@ -129,8 +129,11 @@ class _SettlingModel:
 
 
 def _reference_inertia_and_stiffness(design: TailDesign):
-    """Joint inertias ``M_mm`` [kg m^2] and spring stiffnesses ``K_m`` [N m/rad] of the
-    straight tail, both computed by MuJoCo from the exported model."""
+    """Return the straight tail's joint inertias and spring stiffnesses, computed by MuJoCo.
+
+    Joint inertias ``M_mm`` [kg m^2] and spring stiffnesses ``K_m`` [N m/rad], both from
+    the exported model.
+    """
     mujoco = require_mujoco()
     model = mujoco.MjModel.from_xml_string(to_mjcf(design))
     data = mujoco.MjData(model)
@@ -146,7 +149,7 @@ def _reference_inertia_and_stiffness(design: TailDesign):
 
 
 def settling_options(design: TailDesign, options: SettleOptions | None = None):
-    """The settling model of :func:`settle`: its simulation options and joint damping.
+    """Build the settling model of :func:`settle`: its simulation options and joint damping.
 
     Armature ``a_m = kappa K_m`` with ``kappa = armature_ratio * max(M_mm) / min(K_m)``
     [s^2]; time unit ``T0 = sqrt(kappa)`` [s]; time step ``step_fraction * T0``; joint
@@ -287,7 +290,7 @@ def settle(
     require_stable: bool = True,
     max_saddle_escapes: int = 4,
 ) -> StaticEquilibrium:
-    """Static equilibrium by MuJoCo: simulate the tail with damping until it is at rest.
+    """Find a static equilibrium with MuJoCo: simulate the damped tail until it is at rest.
 
     Parameters
     ----------

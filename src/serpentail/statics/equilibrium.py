@@ -94,6 +94,7 @@ class Residuals:
         ]
 
     def to_dict(self) -> dict:
+        """Return every residual as a float, keyed by field name."""
         return {k: float(v) for k, v in self.__dict__.items()}
 
 

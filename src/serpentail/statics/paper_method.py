@@ -19,10 +19,9 @@ reproduction report for where and why it differs from the exact statics.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.optimize import nnls, root
 
 from ..design.tail import TailDesign
 from ..errors import CommandError
@@ -103,7 +102,7 @@ def pull_to_tensions(design: TailDesign, w: np.ndarray) -> tuple[np.ndarray, np.
 
 
 def enforced_cables(design: TailDesign, lengths_m) -> list[tuple[int, int]]:
-    """The paper-method default: two cables per segment whose lengths are enforced.
+    """Choose the paper method's default: two cables per segment whose lengths are enforced.
 
     For each segment, the two neighbouring cables (in hole angle) that bracket the
     segment's bending direction in the kinematic model, i.e. the cables that the
@@ -168,9 +167,16 @@ def solve_statics_paper(
     tol = tolerances or Tolerances()
     lcmd = check_cable_lengths(design, lengths_m)
     _check_spacing(design)
-    n, n_seg = design.n_joints, design.n_segments
     pairs = enforced_cables(design, lcmd) if cables is None else [tuple(p) for p in cables]
-    if len(pairs) != n_seg or any(len(p) != 2 or p[0] == p[1] for p in pairs):
+    enforced = _enforced_indices(design, pairs, cables)
+    q, fixed = _start(design, lcmd, initial, pairs)
+    root = _reduce_and_solve(design, lcmd, enforced, q, fixed, tol)
+    return _paper_result(design, lcmd, pairs, enforced, root, tol)
+
+
+def _enforced_indices(design: TailDesign, pairs, cables) -> np.ndarray:
+    """Return the global indices of the enforced cables, two per segment."""
+    if len(pairs) != design.n_segments or any(len(p) != 2 or p[0] == p[1] for p in pairs):
         raise CommandError(f"cables = {cables}: need two distinct cable numbers per segment")
     arr = design.arrays
     enforced = []
@@ -180,8 +186,12 @@ def solve_statics_paper(
             if not 1 <= k <= len(idx):
                 raise CommandError(f"cables[{j + 1}] = {p}: cable numbers are 1..{len(idx)}")
             enforced.append(int(idx[k - 1]))
-    enforced = np.array(enforced)
+    return np.array(enforced)
 
+
+def _start(design: TailDesign, lcmd: np.ndarray, initial, pairs) -> tuple[np.ndarray, np.ndarray]:
+    """Return the start ``q`` [rad] and the stop signs of joints already fixed (2N,)."""
+    n = design.n_joints
     fixed = np.zeros(n, dtype=int)  # stop sign of joints removed by DOF reduction
     if isinstance(initial, StaticEquilibrium):
         q = initial.q.copy()
@@ -193,62 +203,84 @@ def solve_statics_paper(
             raise CommandError(f"initial: need {n} joint angles in rad, got shape {q.shape}")
     else:
         q = solve_kinematic(design, lcmd, cables=pairs).q
-    lim = design.joint_limit_rad
-    q[fixed != 0] = fixed[fixed != 0] * lim
-    w = _initial_pull(design, q, enforced)
+    q[fixed != 0] = fixed[fixed != 0] * design.joint_limit_rad
+    return q, fixed
+
+
+def _root_system(design, lcmd, enforced, free, q_fixed):
+    """Return Eq. 10 for the free joints plus the enforced lengths, with its Jacobian."""
+    n_seg = design.n_segments
     length_scale = 1.0 / design.hole_radius_m  # length rows in ~rad, like the angles
 
+    def fun(x):
+        qq = q_fixed.copy()
+        qq[free] = x[: len(free)]
+        ww = x[len(free) :].reshape(n_seg, 2)
+        ev = evaluate(design, qq)
+        t, d_t = pull_to_tensions(design, ww)
+        res_q = -(ev.grad + ev.jac.T @ t)
+        d_q = -ev.lagrangian_hessian(t)
+        d_w = -ev.jac.T @ d_t.reshape(design.n_cables, -1)
+        res_l = (ev.lengths_m[enforced] - lcmd[enforced]) * length_scale
+        f = np.concatenate([res_q[free], res_l])
+        jac = np.vstack(
+            [
+                np.hstack([d_q[np.ix_(free, free)], d_w[free]]),
+                np.hstack(
+                    [
+                        ev.jac[enforced][:, free] * length_scale,
+                        np.zeros((len(enforced), 2 * n_seg)),
+                    ]
+                ),
+            ]
+        )
+        return f, jac
+
+    return fun
+
+
+@dataclass(frozen=True)
+class _RootOutcome:
+    """The paper procedure's end point: angles, pulls, fixed joints and how it ended."""
+
+    q: np.ndarray
+    pulls: np.ndarray
+    fixed: np.ndarray
+    converged: bool
+    message: str
+    nfev: int
+
+
+def _reduce_and_solve(design, lcmd, enforced, q, fixed, tol) -> _RootOutcome:
+    """Solve, fix the joint furthest past its limit (never released), and solve again."""
+    from scipy.optimize import root
+
+    lim = design.joint_limit_rad
+    w = _initial_pull(design, q, enforced)
     nfev = 0
-    converged = False
-    root_message = ""
     for _ in range(MAX_REDUCTIONS):
         free = np.flatnonzero(fixed == 0)
-        q_start = q.copy()
-
-        def fun(x, free=free, q_fixed=q_start):
-            qq = q_fixed.copy()
-            qq[free] = x[: len(free)]
-            ww = x[len(free) :].reshape(n_seg, 2)
-            ev = evaluate(design, qq)
-            t, d_t = pull_to_tensions(design, ww)
-            res_q = -(ev.grad + ev.jac.T @ t)
-            d_q = -ev.lagrangian_hessian(t)
-            d_w = -ev.jac.T @ d_t.reshape(design.n_cables, -1)
-            res_l = (ev.lengths_m[enforced] - lcmd[enforced]) * length_scale
-            f = np.concatenate([res_q[free], res_l])
-            jac = np.vstack(
-                [
-                    np.hstack([d_q[np.ix_(free, free)], d_w[free]]),
-                    np.hstack(
-                        [
-                            ev.jac[enforced][:, free] * length_scale,
-                            np.zeros((len(enforced), 2 * n_seg)),
-                        ]
-                    ),
-                ]
-            )
-            return f, jac
-
+        fun = _root_system(design, lcmd, enforced, free, q.copy())
         x0 = np.concatenate([q[free], w.ravel()])
         sol = root(fun, x0, jac=True, method="hybr", options={"xtol": 1e-13})
         nfev += int(sol.nfev)
         q[free] = sol.x[: len(free)]
-        w = sol.x[len(free) :].reshape(n_seg, 2)
-        converged = bool(sol.success)
-        root_message = str(sol.message)
+        w = sol.x[len(free) :].reshape(design.n_segments, 2)
         over = np.abs(q) - lim
         over[fixed != 0] = -np.inf
         worst = int(np.argmax(over))
         if over[worst] <= tol.limit_rad:
-            break
+            return _RootOutcome(q, w, fixed, bool(sol.success), str(sol.message), nfev)
         fixed[worst] = int(np.sign(q[worst]))  # DOF reduction: fix it, never release it
         q[worst] = fixed[worst] * lim
         q = np.clip(q, -lim, lim)
-    else:
-        converged = False
-        root_message = f"more than {MAX_REDUCTIONS} DOF reductions"
+    return _RootOutcome(q, w, fixed, False, f"more than {MAX_REDUCTIONS} DOF reductions", nfev)
 
-    tensions, _ = pull_to_tensions(design, w)
+
+def _paper_result(design, lcmd, pairs, enforced, root: _RootOutcome, tol) -> StaticEquilibrium:
+    """Check the paper's end point against the exact statics, and say what it breaks."""
+    q, fixed = root.q, root.fixed
+    tensions, _ = pull_to_tensions(design, root.pulls)
     ev = evaluate(design, q)
     moments = -(ev.grad + ev.jac.T @ tensions)
     reactions = np.where(fixed != 0, fixed * moments, 0.0)
@@ -267,19 +299,19 @@ def solve_statics_paper(
         fixed,
         reactions,
         tol,
-        nit=nfev,
+        nit=root.nfev,
         note=note,
         method="paper",
     )
-    if not converged:
-        result = replace(
+    if not root.converged:
+        return replace(
             result,
             success=False,
-            message=f"root solve did not converge ({root_message}); " + result.message,
+            message=f"root solve did not converge ({root.message}); " + result.message,
             hint="try other enforced cables (cables=...) or method='exact'",
         )
-    elif not result.success:
-        result = replace(
+    if not result.success:
+        return replace(
             result,
             message=f"{note}: the paper's solution is not an equilibrium of the unilateral "
             f"model: {result.message}",
@@ -290,9 +322,11 @@ def solve_statics_paper(
 
 
 def _initial_pull(design: TailDesign, q: np.ndarray, enforced: np.ndarray) -> np.ndarray:
-    """Pulls whose tensions best balance the joints at ``q`` (non-negative least squares)."""
+    """Find pulls whose tensions best balance the joints at ``q`` (non-negative least squares)."""
     ev = evaluate(design, q, order=1)
     t = np.zeros(design.n_cables)
+    from scipy.optimize import nnls
+
     t[enforced], _ = nnls(ev.jac[enforced].T, -ev.grad)
     w = np.zeros((design.n_segments, 2))
     arr = design.arrays
