@@ -32,7 +32,9 @@ def _compare(path: str, stored, now) -> list[str]:
         if not isinstance(now, list) or len(stored) != len(now):
             return [f"{path}: {stored} != {now}"]
         return [
-            d for i, (a, b) in enumerate(zip(stored, now)) for d in _compare(f"{path}[{i}]", a, b)
+            d
+            for i, (a, b) in enumerate(zip(stored, now, strict=True))
+            for d in _compare(f"{path}[{i}]", a, b)
         ]
     if isinstance(stored, bool) or isinstance(stored, str) or stored is None:
         return [] if stored == now else [f"{path}: {stored!r} != {now!r}"]
@@ -61,6 +63,7 @@ def test_the_comparison_sees_a_changed_number_and_a_missing_key():
     assert len(_compare("$", stored, changed)) == 1
     changed = json.loads(STORED.read_text(encoding="utf-8"))
     changed["tensions_N"]["1-1"] += 1e-6
-    assert _compare("$", stored, changed) == [
-        "$.tensions_N.1-1: 14.366744930655866 != 14.366745930655866"
-    ]
+    (difference,) = _compare("$", stored, changed)
+    assert difference.startswith("$.tensions_N.1-1: ")
+    changed["tensions_N"]["1-1"] = stored["tensions_N"]["1-1"] + 0.5 * ATOL
+    assert _compare("$", stored, changed) == []
