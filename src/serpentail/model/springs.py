@@ -97,7 +97,11 @@ def spring_energy(design: TailDesign, q: np.ndarray, order: int = 0):
 
 
 def spring_anchor_positions(design: TailDesign, pose: TailPose) -> tuple[np.ndarray, np.ndarray]:
-    """Both anchors of every spring in the base frame, from Table 1 literally.
+    """Both anchors of every spring in the base frame (Table 1).
+
+    The anchors in their bodies' frames are the design's
+    ``design.arrays.spring_anchor_local_m`` (the one place they are written out); here
+    they are placed with the pose.
 
     Returns
     -------
@@ -105,19 +109,14 @@ def spring_anchor_positions(design: TailDesign, pose: TailPose) -> tuple[np.ndar
         Indexed ``[subsegment i, joint h (beta, gamma), spring n, xyz]`` [m]; ``first`` is
         the anchor nearer the base (q = 1 in Table 1).
     """
-    r = design.spring_radius_m
-    dj, dd = design.spring_joint_offset_m, design.spring_disk_offset_m
-    sgn = np.array([1.0, -1.0])
     batch = pose.disk_center_m.shape[:-2]
     eye = np.broadcast_to(np.eye(3), batch + (1, 3, 3))
     zero = np.zeros(batch + (1, 3))
     prev_r = np.concatenate([eye, pose.disk2base[..., :-1, :, :]], axis=-3)  # R_dsk,i-1
     prev_p = np.concatenate([zero, pose.disk_center_m[..., :-1, :]], axis=-2)
-    local = np.zeros((4, 2, 3))  # [beta first, beta second, gamma first, gamma second]
-    local[0, :, 0], local[0, :, 2] = sgn * r, dd
-    local[1, :, 0], local[1, :, 2] = sgn * r, -dj
-    local[2, :, 1], local[2, :, 2] = sgn * r, dj
-    local[3, :, 1], local[3, :, 2] = sgn * r, -dd  # mirror reading of the tip anchor
+    # [beta first (disk i-1), beta second (joint center i), gamma first (joint center i),
+    #  gamma second (disk i)], each (2, 3): spring n, xyz
+    local = design.arrays.spring_anchor_local_m.reshape(4, 2, 3)
 
     def place(p, rot, loc):  # p (..., N, 3), rot (..., N, 3, 3), loc (2, 3) -> (..., N, 2, 3)
         return p[..., :, None, :] + np.einsum("...nij,sj->...nsi", rot, loc)
