@@ -1,4 +1,4 @@
-"""Tests of serpentail.design.files: loading, dumping, validation messages, robustness."""
+"""Tests of the design files (serpentail.design.files): loading, dumping, messages, robustness."""
 
 from __future__ import annotations
 
