@@ -115,18 +115,19 @@ def planar_saddle(design: TailDesign, lengths_m: np.ndarray):
     """The planar equilibrium of a mirror-symmetric command (a saddle for the antagonistic
     25 deg command), as a verified result.
 
-    Reached by a descent that keeps the mirror symmetry (SLSQP from the symmetric
-    uniform-bend start, then the Newton polish, which converges at once); the solver's
-    own Newton iteration from that start leaves the mirror plane along the negative
-    curvature and goes to the stable equilibrium directly.
+    Reached by a descent that keeps the mirror symmetry: the solver's "SLSQP" phase alone
+    (SLSQP from the symmetric uniform-bend start, then the Newton polish, which converges
+    at once); the solver's own Newton iteration from that start leaves the mirror plane
+    along the negative curvature and goes to the stable equilibrium directly.
     """
-    from serpentail.statics.active_set import active_set_guesses, solve_active_set
+    from serpentail.statics.active_set import build_equilibrium
     from serpentail.statics.equilibrium import Tolerances
-    from serpentail.statics.solver import _build, _initial_guess, _slsqp
+    from serpentail.statics.phases import Kind, run_phase
+    from serpentail.statics.start import uniform_bend_start
 
-    q = _slsqp(design, lengths_m, _initial_guess(design, lengths_m)).x
-    for active, stops in active_set_guesses(design, lengths_m, q):
-        cand = solve_active_set(design, lengths_m, q, active, stops, Tolerances())
-        if cand is not None:
-            return _build(design, lengths_m, cand, Tolerances(), cand.nit, "planar")[0]
-    raise AssertionError("no planar equilibrium found")
+    lengths_m = np.asarray(lengths_m, dtype=float)
+    outcome = run_phase("SLSQP", design, lengths_m, uniform_bend_start(design, lengths_m))
+    if outcome.kind is not Kind.CONVERGED:
+        raise AssertionError(f"no planar equilibrium found: {outcome.reason}")
+    cand = outcome.candidate
+    return build_equilibrium(design, lengths_m, cand, Tolerances(), cand.nit, "planar")[0]

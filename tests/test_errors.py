@@ -556,12 +556,14 @@ def write_docs() -> None:
 
 
 def test_a_linear_algebra_failure_inside_the_solver_is_reported_as_singular(paper, monkeypatch):
-    import serpentail.statics.solver as statics
+    """The Newton iteration of every phase (serpentail.statics.phases calls it by the name
+    solve_active_set) stops on a LinAlgError: the solve reports it, never raises it."""
+    import serpentail.statics.phases as phases
 
     def broken(*args, **kwargs):
         raise np.linalg.LinAlgError("SVD did not converge")
 
-    monkeypatch.setattr(statics, "solve_active_set", broken)
+    monkeypatch.setattr(phases, "solve_active_set", broken)
     eq = st.solve_statics(paper, st.straight_cable_lengths(paper))
     assert not eq.success and eq.status == "singular"
     assert "LinAlgError (SVD did not converge)" in eq.message and "try: " in eq.message

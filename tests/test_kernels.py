@@ -231,30 +231,29 @@ def test_verify_flags_a_wrong_tension(paper):
 
 
 @pytest.mark.parametrize("name", ["parallel", "stiffness-1", "stiffness-2", "mass-tip"])
-def test_fast_path_equals_the_full_sequence(name, monkeypatch):
-    """The fast path (compiled Newton from the start) and the descent it skips (SLSQP,
-    then the Newton polish) find the same equilibria on Section 5's cases."""
-    import serpentail.statics.solver as statics
+def test_fast_path_equals_the_slsqp_descent_it_skips(name):
+    """The fast path (compiled Newton from the start) and the descent it skips (the
+    solver's "SLSQP" phase from the same start: SLSQP, then the Newton polish) find the
+    same equilibria on Section 5's cases."""
+    from serpentail.statics.active_set import build_equilibrium
+    from serpentail.statics.phases import Kind, run_phase
+    from serpentail.statics.start import uniform_bend_start
     from serpentail.studies import paper_study
 
-    guesses = statics.active_set_guesses
-
-    def after_a_descent_only(design, lcmd, q, *, pruned_first=False):
-        if pruned_first:  # the Newton attempts from the start: skipped
-            return iter(())
-        return guesses(design, lcmd, q)
-
     study = paper_study(name)
-    fast = [st.solve_statics(d, cmd) for d, cmd in zip(study.designs, study.lengths_m, strict=True)]
-    monkeypatch.setattr(statics, "_fast_path", lambda *args: (None, statics._UNTRIED))
-    monkeypatch.setattr(statics, "active_set_guesses", after_a_descent_only)
-    for eq, d, cmd in zip(fast, study.designs, study.lengths_m, strict=True):
-        full = st.solve_statics(d, cmd)
-        assert eq.success and full.success and eq.stable and full.stable
-        assert eq.message.startswith("converged (Newton")
+    tol = st.Tolerances()
+    for d, cmd in zip(study.designs, study.lengths_m, strict=True):
+        fast = st.solve_statics(d, cmd)
+        lcmd = np.asarray(cmd, dtype=float)
+        outcome = run_phase("SLSQP", d, lcmd, uniform_bend_start(d, lcmd))
+        assert outcome.kind is Kind.CONVERGED
+        cand = outcome.candidate
+        full, _ = build_equilibrium(d, lcmd, cand, tol, cand.nit, cand.note)
+        assert fast.success and full.success and fast.stable and full.stable
+        assert fast.message.startswith("converged (Newton")
         assert full.message == "converged (SLSQP)"
-        np.testing.assert_allclose(np.degrees(eq.q), np.degrees(full.q), atol=1e-7)
-        np.testing.assert_allclose(eq.tensions_N, full.tensions_N, atol=1e-7)
+        np.testing.assert_allclose(np.degrees(fast.q), np.degrees(full.q), atol=1e-7)
+        np.testing.assert_allclose(fast.tensions_N, full.tensions_N, atol=1e-7)
 
 
 def test_blas_is_single_threaded_only_inside_large_solves():

@@ -5,7 +5,12 @@ equality-constrained stationarity conditions with the exact Hessian, inside the 
 range; a primal-dual loop around it releases constraints whose multiplier has the wrong
 sign and adds cables that end up too long, until every complementarity condition holds.
 The iteration itself is compiled (:mod:`serpentail.kernels.newton`); this module is its
-Python face.
+Python face, and :func:`build_equilibrium` turns a converged :class:`Candidate` into a
+verified result (the compiled self-check).
+
+:class:`Candidate`, :func:`solve_active_set`, :func:`active_set_guesses` and
+:func:`build_equilibrium` are internal but stable API of the statics layer (the solver's
+phases and the tests use them).
 """
 
 from __future__ import annotations
@@ -17,10 +22,13 @@ import numpy as np
 
 from ..design.tail import TailDesign
 from ..kernels import kernel_params
+from ..kernels.check import finish_kernel
 from ..kernels.newton import active_set_kernel, guess_active_set_kernel
-from .equilibrium import Tolerances
+from .equilibrium import StaticEquilibrium, Tolerances
+from .kkt import TENSION_RULES
+from .verification import equilibrium_from_check
 
-__all__ = ["Candidate", "active_set_guesses", "solve_active_set"]
+__all__ = ["Candidate", "active_set_guesses", "build_equilibrium", "solve_active_set"]
 
 #: A cable within this of its commanded length starts out taut [m].
 ACTIVE_LENGTH_M = 1e-7
@@ -30,6 +38,22 @@ ACTIVE_LIMIT_RAD = 1e-7
 
 @dataclass
 class Candidate:
+    """A configuration and the active set the solver holds it at.
+
+    Attributes
+    ----------
+    q : ndarray (2N,)
+        Joint angles [rad].
+    active : ndarray (C,) of bool
+        Cables held taut.
+    stop_sign : ndarray (2N,) of int
+        +1 / -1 for joints on their upper / lower stop, else 0.
+    nit : int
+        Iterations spent reaching it.
+    note : str
+        How it was found (the message of its result, e.g. ``"converged (SLSQP)"``).
+    """
+
     q: np.ndarray
     active: np.ndarray
     stop_sign: np.ndarray
@@ -87,9 +111,11 @@ def solve_active_set(
 def active_set_guesses(
     design: TailDesign, lcmd: np.ndarray, q: np.ndarray, *, pruned_first: bool = False
 ) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-    """Active sets to try from a point: the near-active constraints, and those of them
-    that carry load (a non-negative least-squares support is minimal, which prunes
-    redundant near-active cables); the pruned set first with ``pruned_first``.
+    """Yield the active sets to try from a point.
+
+    The near-active constraints, and those of them that carry load (a non-negative
+    least-squares support is minimal, which prunes redundant near-active cables); the
+    pruned set first with ``pruned_first``.
 
     Near-active: cables within :data:`ACTIVE_LENGTH_M` of their command, joints within
     :data:`ACTIVE_LIMIT_RAD` of a stop.
@@ -107,3 +133,67 @@ def active_set_guesses(
             continue
         tried.append((active, stop_sign))
         yield active, stop_sign
+
+
+def build_equilibrium(
+    design: TailDesign,
+    lcmd: np.ndarray,
+    cand: Candidate,
+    tol: Tolerances,
+    nit: int,
+    note: str,
+) -> tuple[StaticEquilibrium, np.ndarray]:
+    """Return the verified result of a candidate, and its least-curvature direction.
+
+    Tensions and stop reactions come from the KKT multipliers of the candidate's active
+    set, then the self-check (:func:`serpentail.kernels.check.finish_kernel`, the compiled
+    :func:`serpentail.statics.verification.verify`) decides ``success``.
+
+    Parameters
+    ----------
+    design : TailDesign
+    lcmd : ndarray (C,)
+        Commanded cable lengths [m].
+    cand : Candidate
+        Configuration and active set.
+    tol : Tolerances
+    nit : int
+        Iterations reported in the result.
+    note : str
+        Message of the result when every check passes.
+
+    Returns
+    -------
+    result : StaticEquilibrium
+        Stability is reported, not required.
+    direction : ndarray (2N,)
+        Direction of least curvature on the tangent space of the strongly active
+        constraints (unscaled), for a step off a saddle.
+    """
+    energy, lengths, tensions, reactions, rule, res, margin, direction, loads = finish_kernel(
+        np.ascontiguousarray(cand.q, dtype=float),
+        np.ascontiguousarray(lcmd, dtype=float),
+        np.asarray(cand.active, dtype=np.bool_),
+        np.asarray(cand.stop_sign, dtype=np.int64),
+        kernel_params(design),
+        tol.strong_multiplier,
+    )
+    result = equilibrium_from_check(
+        design,
+        lcmd,
+        cand.q,
+        lengths,
+        energy,
+        tensions,
+        cand.active,
+        cand.stop_sign,
+        reactions,
+        res,
+        margin,
+        loads,
+        tol,
+        nit=nit,
+        note=note,
+        tension_rule=TENSION_RULES[int(rule)],
+    )
+    return result, direction

@@ -1,0 +1,298 @@
+"""The solver's local phases as data: what is tried from one start, in order.
+
+:data:`PHASES` is the sequence :func:`serpentail.solve_statics` walks from a start
+(docs/model.md, "How the solver finds it"):
+
+1. ``"warm start"``: the compiled active-set Newton iteration
+   (:func:`~serpentail.statics.active_set.solve_active_set`) from the previous result's
+   configuration and active set (not applicable without a previous result);
+2. ``"Newton from the start"``: the same iteration from the active sets read off the
+   start (the load-carrying near-taut cables first, then all near-taut ones);
+3. ``"SLSQP"``: an SLSQP descent with exact gradients from the start, then the Newton
+   polish from the active sets read off its end point;
+4. ``"feasibility restoration"``: SLSQP again from the least-violation configuration
+   (:func:`~serpentail.statics.feasibility.least_violation`) and the polish; not
+   applicable when the start already meets the commands (3. ran from it), failed when
+   no configuration within the joint limits does;
+5. ``"augmented Lagrangian"``: a bound-constrained augmented-Lagrangian search from the
+   start, and the polish.
+
+Phases 1 and 2 (:data:`NEWTON_PHASES`) are the fast path; 3 to 5
+(:data:`DESCENT_PHASES`) run only when they find nothing.  Every phase returns an
+:class:`Outcome`: ``converged`` with a candidate that meets every complementarity
+condition, ``failed`` with a reason, or ``not_applicable``.  :func:`walk` runs phases
+until one converges; the stability test, the self-check and the saddle escapes around it
+are :mod:`serpentail.statics.solver`'s.
+
+:class:`Outcome`, :class:`Phase`, :data:`PHASES`, :func:`walk` and :func:`run_phase` are
+internal but stable API of the statics layer (the tests use them).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..design.tail import TailDesign
+from .active_set import Candidate, active_set_guesses, solve_active_set
+from .descent import augmented_lagrangian, slsqp_descent
+from .equilibrium import Tolerances
+from .evaluation import evaluate
+from .feasibility import FEASIBILITY_TOL_M, least_violation
+from .start import Start
+
+__all__ = [
+    "DESCENT_PHASES",
+    "NEWTON_PHASES",
+    "PHASES",
+    "Kind",
+    "Outcome",
+    "Phase",
+    "phase_named",
+    "run_phase",
+    "walk",
+]
+
+
+class Kind(enum.Enum):
+    """How a phase ended."""
+
+    CONVERGED = "converged"
+    FAILED = "failed"
+    NOT_APPLICABLE = "not_applicable"
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a phase (or a walk of phases) found.
+
+    Attributes
+    ----------
+    kind : Kind
+    candidate : Candidate or None
+        ``converged`` only: a point that meets every complementarity condition, with its
+        active set (not yet self-checked), its iteration count and its note.
+    reason : str
+        ``failed`` (and ``not_applicable``): why, in words; a failed walk joins the
+        reasons of its reported phases with ``"; "``.
+    q : ndarray (2N,) or None
+        ``failed`` only: where the phase ended [rad] (a descent's end point), or None
+        when it did not move.
+    nit : int
+        Iterations spent; for a converged outcome, equal to ``candidate.nit``.
+    """
+
+    kind: Kind
+    candidate: Candidate | None = None
+    reason: str = ""
+    q: np.ndarray | None = None
+    nit: int = 0
+
+    @classmethod
+    def converged(cls, candidate: Candidate) -> Outcome:
+        """Return a converged outcome; its ``nit`` is the candidate's."""
+        return cls(Kind.CONVERGED, candidate=candidate, nit=candidate.nit)
+
+    @classmethod
+    def failed(cls, reason: str, q: np.ndarray | None = None, nit: int = 0) -> Outcome:
+        """Return a failed outcome, with the end point ``q`` [rad] if the phase moved."""
+        return cls(Kind.FAILED, reason=reason, q=q, nit=nit)
+
+    @classmethod
+    def not_applicable(cls, reason: str) -> Outcome:
+        """Return the outcome of a phase that does not apply to this start."""
+        return cls(Kind.NOT_APPLICABLE, reason=reason)
+
+
+#: Signature of a phase: ``run(design, lcmd [m], start, tolerances) -> Outcome``.
+PhaseFunction = Callable[[TailDesign, np.ndarray, Start, Tolerances], Outcome]
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One phase of the solver.
+
+    Attributes
+    ----------
+    name : str
+        Its name; a result it finds has the message ``f"converged ({name})"``.
+    run : callable
+        ``run(design, lcmd, start, tolerances) -> Outcome``.
+    reported : bool
+        Whether its failure reason goes into the message of a result no phase found
+        (True for the descents; the Newton attempts failing is the ordinary way into
+        them).
+    """
+
+    name: str
+    run: PhaseFunction
+    reported: bool
+
+
+def _polish(design, lcmd, q, tol, nit: int, reason: str) -> Outcome:
+    """Newton polish from the active sets read off ``q``, after ``nit`` iterations."""
+    for active, stop_sign in active_set_guesses(design, lcmd, q):
+        cand = solve_active_set(design, lcmd, q, active, stop_sign, tol)
+        if cand is not None:
+            return Outcome.converged(dataclasses.replace(cand, nit=cand.nit + nit))
+    return Outcome.failed(reason, q=q, nit=nit)
+
+
+def newton_from_warm_start(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
+    """Phase ``"warm start"``: Newton from the previous result's active set."""
+    warm = start.warm
+    if warm is None:
+        return Outcome.not_applicable("no previous result")
+    cand = solve_active_set(design, lcmd, warm.q, warm.active, warm.stop_sign, tol)
+    if cand is None:
+        return Outcome.failed("no KKT point from the previous result's active set")
+    return Outcome.converged(cand)
+
+
+def newton_from_start(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
+    """Phase ``"Newton from the start"``: Newton from the active sets read off the start."""
+    for active, stop_sign in active_set_guesses(design, lcmd, start.q, pruned_first=True):
+        cand = solve_active_set(design, lcmd, start.q, active, stop_sign, tol)
+        if cand is not None:
+            return Outcome.converged(cand)
+    return Outcome.failed("no KKT point from the active sets read off the start")
+
+
+def slsqp_then_polish(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
+    """Phase ``"SLSQP"``: SLSQP from the start, then the Newton polish."""
+    q, nit, message = slsqp_descent(design, lcmd, start.q)
+    return _polish(design, lcmd, q, tol, nit, f"SLSQP: {message}")
+
+
+def restore_feasibility_then_polish(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
+    """Phase ``"feasibility restoration"``: SLSQP from the least-violation configuration."""
+    q_feasible, excess, nit = least_violation(design, lcmd, start.q)
+    if excess > FEASIBILITY_TOL_M:
+        names = design.cable_names
+        over = evaluate(design, q_feasible, order=1).lengths_m - lcmd
+        worst = int(np.argmax(over))
+        return Outcome.failed(
+            f"the commands look infeasible within the joint limits: the best "
+            f"configuration found still has cable {names[worst]} "
+            f"{over[worst] * 1e3:.3g} mm longer than commanded",
+            nit=nit,
+        )
+    if nit == 0:
+        return Outcome.not_applicable("the start meets the commands: SLSQP ran from it")
+    q, it, _ = slsqp_descent(design, lcmd, q_feasible)
+    return _polish(design, lcmd, q, tol, nit + it, "no KKT point from a restored feasible start")
+
+
+def augmented_lagrangian_then_polish(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
+    """Phase ``"augmented Lagrangian"``: the augmented-Lagrangian search, then the polish."""
+    q, nit = augmented_lagrangian(design, lcmd, start.q)
+    return _polish(design, lcmd, q, tol, nit, "augmented Lagrangian: no KKT point")
+
+
+#: Every local phase, in the order they are tried from a start.
+PHASES: tuple[Phase, ...] = (
+    Phase("warm start", newton_from_warm_start, reported=False),
+    Phase("Newton from the start", newton_from_start, reported=False),
+    Phase("SLSQP", slsqp_then_polish, reported=True),
+    Phase("feasibility restoration", restore_feasibility_then_polish, reported=True),
+    Phase("augmented Lagrangian", augmented_lagrangian_then_polish, reported=True),
+)
+#: The fast path's phases (compiled Newton only, no descent).
+NEWTON_PHASES: tuple[Phase, ...] = PHASES[:2]
+#: The descents with their polish, for when the Newton phases find nothing.
+DESCENT_PHASES: tuple[Phase, ...] = PHASES[2:]
+
+
+def walk(
+    phases: Sequence[Phase], design: TailDesign, lcmd: np.ndarray, start: Start, tol: Tolerances
+) -> Outcome:
+    """Run ``phases`` from ``start`` in order until one converges.
+
+    Parameters
+    ----------
+    phases : sequence of Phase
+    design : TailDesign
+    lcmd : ndarray (C,)
+        Commanded cable lengths [m].
+    start : Start
+    tol : Tolerances
+
+    Returns
+    -------
+    Outcome
+        ``converged``: the first phase's candidate, with the note
+        ``f"converged ({phase.name})"`` and the iterations of every phase walked.
+        Otherwise ``failed``, with the reasons of the reported phases joined by
+        ``"; "``, the last end point of a phase that moved (else the start's ``q``) and
+        the iterations of every phase.
+    """
+    nit = 0
+    reasons = []
+    q_end = start.q
+    for phase in phases:
+        outcome = phase.run(design, lcmd, start, tol)
+        if outcome.kind is Kind.CONVERGED:
+            found = dataclasses.replace(
+                outcome.candidate, nit=nit + outcome.nit, note=f"converged ({phase.name})"
+            )
+            return Outcome.converged(found)
+        nit += outcome.nit
+        if outcome.kind is Kind.FAILED:
+            if phase.reported:
+                reasons.append(outcome.reason)
+            if outcome.q is not None:
+                q_end = outcome.q
+    return Outcome.failed("; ".join(reasons), q=q_end, nit=nit)
+
+
+def phase_named(name: str) -> Phase:
+    """Return the phase of :data:`PHASES` called ``name``.
+
+    Raises
+    ------
+    KeyError
+        No phase has that name.
+    """
+    for phase in PHASES:
+        if phase.name == name:
+            return phase
+    raise KeyError(f"no phase {name!r}; the phases are {[p.name for p in PHASES]}")
+
+
+def run_phase(
+    name: str,
+    design: TailDesign,
+    lengths_m,
+    start: Start | np.ndarray,
+    tolerances: Tolerances | None = None,
+) -> Outcome:
+    """Run the one phase called ``name`` from ``start``, as the solver would.
+
+    Internal but stable (for tests that compare phases): no stability test and no
+    self-check; :func:`serpentail.statics.active_set.build_equilibrium` turns a converged
+    outcome's candidate into a verified result.
+
+    Parameters
+    ----------
+    name : str
+        One of the names in :data:`PHASES`.
+    design : TailDesign
+    lengths_m : array_like (C,)
+        Commanded cable lengths [m].
+    start : Start or array_like (2N,)
+        The start, or joint angles [rad] (no warm start).
+    tolerances : Tolerances, optional
+
+    Returns
+    -------
+    Outcome
+        As from :func:`walk` over that phase alone.
+    """
+    if not isinstance(start, Start):
+        start = Start(np.ascontiguousarray(start, dtype=float))
+    lcmd = np.ascontiguousarray(lengths_m, dtype=float)
+    return walk((phase_named(name),), design, lcmd, start, tolerances or Tolerances())
