@@ -2,21 +2,24 @@
 
 Measures serpentail's cold solves on every step of the paper's Section 5 studies, warm
 solves along a fine parallel sweep, a naive SLSQP baseline with finite-difference
-gradients, MuJoCo settling, and cold solves of a bent and the straight command on the
-paper's tail refined to 2 x 3 ... 2 x 48 subsegments; prints one table of times with
-ratios to serpentail cold, the scaling with its fitted exponents, the agreement between
-the methods, and the machine; with ``--profile`` also a cProfile of cold solves and the
-time of every compiled kernel (docs/cli.md, docs/performance.md, benchmarks/README.md;
-the measurements are in :mod:`serpentail.bench.run`)::
+gradients, MuJoCo settling, the start-up of ``import serpentail`` and of the command line
+in fresh processes, and cold solves of a bent and the straight command on the paper's
+tail refined to 2 x 3 ... 2 x 48 subsegments; prints one table of times with ratios to
+serpentail cold, the start-up times next to their targets, the scaling with its fitted
+exponents, the agreement between the methods, and the machine (docs/cli.md,
+docs/performance.md, benchmarks/README.md; the measurements are in
+:mod:`serpentail.bench`)::
 
     serpentail bench                    # the full run, under a minute
     serpentail bench --quick            # a smoke run, seconds
     serpentail bench --json bench.json  # also every number, machine-readable
-    serpentail bench --busy 2 --no-mujoco --no-baseline   # the scaling under contention
 
-Progress lines go to stderr.  Exit codes: 0 when serpentail verified every case (the
-other methods' failures are counted and reported, never an error); 3 when serpentail
-itself failed a case (the tables are still printed and written); 2 for bad arguments.
+``--profile`` and ``--busy N`` are developer options of ``python benchmarks/run.py`` in
+a checkout of the repository; here they stop with one line (exit code 2).  Progress
+lines go to stderr.  Exit codes: 0 when serpentail verified every case (the other
+methods' failures are counted and reported, never an error); 3 when serpentail itself
+failed a case (the tables are still printed and written); 2 for bad arguments.  The
+bench modules are imported when the command runs, not when the command line starts.
 """
 
 from __future__ import annotations
@@ -26,9 +29,9 @@ import json
 import math
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
-from ..bench.run import MAX_BUSY, BenchConfig, format_report, run_benchmark
 from ..errors import CommandError
 from ..fileio import write_atomic
 from ._common import EXIT_CODES, EXIT_OK
@@ -36,18 +39,33 @@ from ._common import EXIT_CODES, EXIT_OK
 NAME = "bench"
 HELP = (
     "benchmark: serpentail cold and warm solves vs a naive SLSQP baseline and MuJoCo, "
-    "scaling with the number of joints, and their agreement"
+    "start-up times, scaling with the number of joints, and their agreement"
 )
 STDOUT = "-"
+#: The line for the developer options (printed as ``serpentail: ...``, exit code 2).
+DEVELOPER_OPTIONS = (
+    "{option} is a developer option of `python benchmarks/run.py` in a checkout of "
+    "serpentail's repository, not of the installed `serpentail bench`"
+)
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--quick``, ``--repeats``, ``--json``, ``--profile``, ``--no-mujoco``, ``--no-baseline``,
-    ``--busy``."""
+def add_common_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``serpentail bench`` that ``benchmarks/run.py`` shares.
+
+    ``--quick``, ``--repeats``, ``--json``, ``--no-mujoco``, ``--no-baseline``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The parser to add them to.
+    """
     parser.add_argument(
         "--quick",
         action="store_true",
-        help="a smoke run: 3 cases, 1 repeat, scaling 2 x 3 and 2 x 6, sweep 0 -> 2 deg",
+        help=(
+            "a smoke run: 3 cases, 1 repeat, scaling 2 x 3 and 2 x 6, sweep 0 -> 2 deg, "
+            "2 start-up runs"
+        ),
     )
     parser.add_argument(
         "--repeats",
@@ -58,42 +76,53 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--json", metavar="FILE", help="write every number as JSON ('-': stdout, no tables)"
     )
-    parser.add_argument(
-        "--profile",
-        action="store_true",
-        help=(
-            "also cProfile 200 cold and 200 warm solves (top 20 functions), time every "
-            "compiled kernel on its own, and split the solves into kernels and Python"
-        ),
-    )
     parser.add_argument("--no-mujoco", action="store_true", help="skip MuJoCo settling")
     parser.add_argument(
         "--no-baseline", action="store_true", help="skip the naive SLSQP-FD baseline"
     )
-    parser.add_argument(
-        "--busy",
-        type=int,
-        default=0,
-        metavar="N",
-        help=(
-            "run N busy-loop helper processes during the scaling section only (the scaling "
-            "under CPU contention; stopped afterwards, also on Ctrl-C); default 0"
-        ),
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``serpentail bench``.
+
+    Those of :func:`add_common_arguments`, and ``--profile`` / ``--busy`` hidden from
+    ``--help``: they only say where these developer options are.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The subcommand's parser.
+    """
+    add_common_arguments(parser)
+    parser.epilog = (
+        "--profile (kernel profiles) and --busy N (CPU contention) are developer options of "
+        "`python benchmarks/run.py` in a checkout of the repository."
     )
+    parser.add_argument("--profile", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--busy", nargs="?", const="", default=None, help=argparse.SUPPRESS)
 
 
-def config_from_args(args) -> BenchConfig:
-    """The :class:`~serpentail.bench.run.BenchConfig` of the command-line options."""
-    changes: dict = {
-        "mujoco": not args.no_mujoco,
-        "baseline": not args.no_baseline,
-        "profile": args.profile,
-        "raise_errors": bool(getattr(args, "debug", False)),
-    }
-    busy = getattr(args, "busy", 0)
-    if not 0 <= busy <= MAX_BUSY:
-        raise CommandError(f"--busy = {busy}: need an integer from 0 to {MAX_BUSY}")
-    changes["busy"] = busy
+def config_from_args(args, **changes):
+    """Build the :class:`~serpentail.bench.run.BenchConfig` of the command-line options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of :func:`add_common_arguments`.
+    **changes
+        Further fields of the configuration.
+
+    Returns
+    -------
+    BenchConfig
+    """
+    from ..bench.run import BenchConfig
+
+    changes.update(
+        mujoco=not args.no_mujoco,
+        baseline=not args.no_baseline,
+        raise_errors=bool(getattr(args, "debug", False)),
+    )
     if args.repeats is not None:
         if args.repeats < 1:
             raise CommandError(f"--repeats = {args.repeats}: need an integer >= 1")
@@ -115,14 +144,34 @@ def _jsonable(value):
     return value
 
 
-def _log(line: str) -> None:
+def log(line: str) -> None:
+    """Print a progress line on stderr, with the time of day.
+
+    Parameters
+    ----------
+    line : str
+        The line.
+    """
     print(f"[{time.strftime('%H:%M:%S')}] {line}", file=sys.stderr, flush=True)
 
 
-def run(args) -> int:
-    """Run the benchmark, print the tables (or the JSON) and write ``--json FILE``."""
-    config = config_from_args(args)
-    report = run_benchmark(config, log=_log)
+def write_report(report: dict, args, format_report: Callable[[dict], str]) -> int:
+    """Print the tables (or the JSON), write ``--json FILE``; the exit code of the run.
+
+    Parameters
+    ----------
+    report : dict
+        The report of the run.
+    args : argparse.Namespace
+        The options (``--json``).
+    format_report : callable
+        Turns the report into the printed tables.
+
+    Returns
+    -------
+    int
+        0, or 3 when serpentail failed a case, or 1 when it raised (a bug).
+    """
     if args.json is not None:
         text = json.dumps(_jsonable(report), indent=2, allow_nan=False) + "\n"
         if args.json == STDOUT:
@@ -135,8 +184,31 @@ def run(args) -> int:
         print(format_report(report))
         if args.json is not None:
             print(f"wrote {args.json}")
-    _log(f"bench: done in {report['wall_s']:.1f} s")
+    log(f"bench: done in {report['wall_s']:.1f} s")
     return _exit_code(report)
+
+
+def run(args) -> int:
+    """Run the benchmark, print the tables (or the JSON) and write ``--json FILE``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        The exit code.
+    """
+    for option, given in (("--profile", args.profile), ("--busy", args.busy is not None)):
+        if given:
+            raise CommandError(DEVELOPER_OPTIONS.format(option=option))
+    from ..bench.report import format_report
+    from ..bench.run import run_benchmark
+
+    report = run_benchmark(config_from_args(args), log=log)
+    return write_report(report, args, format_report)
 
 
 def _exit_code(report: dict) -> int:
