@@ -3,7 +3,7 @@
 :func:`solve_slsqp_fd` minimises the same potential under the same cable constraints and
 joint limits as :func:`serpentail.solve_statics`, with :func:`scipy.optimize.minimize`
 (SLSQP) and scipy's finite differences, from the start that ``solve_statics`` uses (the
-uniform bend of the kinematic model, :func:`serpentail.statics.solver._initial_guess`).
+uniform bend of the kinematic model, :func:`serpentail.statics.start.uniform_bend_start`).
 Its tensions are the multipliers of the constraints active at its end point, and its end
 point is checked for feasibility and stability like serpentail's results (docs/model.md,
 "The statics, as solved").  ``scipy.optimize`` is imported on the first solve.
@@ -22,7 +22,7 @@ from ..model.cables import cable_lengths, check_cable_lengths
 from ..model.potential import potential_energy
 from ..statics.evaluation import evaluate
 from ..statics.kkt import constraint_normals, multipliers, reduced_hessian_margin
-from ..statics.solver import _initial_guess
+from ..statics.start import uniform_bend_start
 
 __all__ = [
     "BASELINE_ACTIVE_TOL",
@@ -94,7 +94,8 @@ def solve_slsqp_fd(
     cable_lengths(design, q) >= 0`` and ``|q| <= design.joint_limit_rad`` with
     :func:`scipy.optimize.minimize` (``method="SLSQP"``, no ``jac``: scipy's 2-point
     finite differences for the gradient and the constraint Jacobian), from the default
-    start of :func:`serpentail.solve_statics` (the compiled uniform-bend guess of
+    start of :func:`serpentail.solve_statics`
+    (:func:`serpentail.statics.start.uniform_bend_start`: the compiled uniform-bend guess of
     :func:`serpentail.kernels.guess.uniform_bend_guess_kernel`, the kinematic model of
     :mod:`serpentail.model.kinematic_model`, within the joint range).  The tensions are
     the non-negative multipliers (:func:`serpentail.statics.kkt.multipliers`) of the
@@ -120,7 +121,7 @@ def solve_slsqp_fd(
 
     lcmd = check_cable_lengths(design, lengths_m)
     lim = design.joint_limit_rad
-    q0 = _initial_guess(design, lcmd)
+    q0 = uniform_bend_start(design, lcmd)
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="Values in x were outside bounds")
         res = minimize(
