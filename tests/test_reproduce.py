@@ -17,7 +17,7 @@ import pytest
 
 from serpentail import CommandError, TailDesign
 from serpentail.cli.app import main
-from serpentail.reproduce.report import FIGURES, reproduce
+from serpentail.reproduce import FIGURES, reproduce
 from serpentail.studies import STUDY_NAMES, paper_study
 
 FIGURE_STEMS = (
@@ -279,7 +279,7 @@ def test_cli_reproduce_bad_study(tmp_path, capsys):
 
 def test_cli_reproduce_exit_3_when_an_exact_step_fails(tmp_path, capsys, monkeypatch):
     """Everything is written, but a failed exact step gives exit 3 and one stderr line."""
-    import serpentail.reproduce.report as rep
+    import serpentail.reproduce.run as rep
 
     real = rep.reproduce
 
@@ -366,3 +366,14 @@ def test_committed_report_is_what_the_command_writes(full):
             f"docs/figures/report.md is stale ({heading}): rerun "
             "`serpentail reproduce --out docs/figures`"
         )
+
+
+def test_importing_plotting_does_not_load_matplotlib():
+    """matplotlib loads when a figure is drawn, not when the package is imported."""
+    import subprocess
+    import sys
+
+    code = "import sys, serpentail.plotting; print('matplotlib' in sys.modules)"
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "False"

@@ -11,7 +11,6 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..model.cables import cable_lengths
 from ..model.kinematics import forward_kinematics
@@ -62,6 +61,8 @@ def _second_order_sum_deg(design, q_segment: np.ndarray) -> float:
 
 def _length_solve_deg(res, joint: int, others: dict[int, float]) -> float:
     """Angle of ``joint`` [deg] that keeps cable 1-1 at its command, other joints as given."""
+    from scipy.optimize import brentq
+
     d = res.design
 
     def misfit(x):
@@ -405,7 +406,7 @@ _GROUPS: tuple[tuple[tuple[str, ...], Callable], ...] = (
 def section5_claims(
     exact: Mapping[str, SweepResult], paper: Mapping[str, SweepResult] | None = None
 ) -> list[Claim]:
-    """The claims of Section 5 that the given study results can check.
+    """Check the claims of Section 5 that the given study results can check.
 
     Parameters
     ----------
