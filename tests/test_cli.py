@@ -321,14 +321,14 @@ def test_singular_system_exit_6(tmp_path, capsys):
 def test_unstable_exit_4(monkeypatch, capsys):
     """The planar antagonistic equilibrium is a saddle; started there with no escape
     allowed, exit 4."""
-    import serpentail.cli.app as cli
+    import serpentail.statics.solver as solver
 
-    real = cli.solve_statics
+    real = solver.solve_statics
 
     def from_the_saddle(d, lengths):
         return real(d, lengths, initial=planar_saddle(d, lengths), max_saddle_escapes=0)
 
-    monkeypatch.setattr(cli, "solve_statics", from_the_saddle)
+    monkeypatch.setattr(solver, "solve_statics", from_the_saddle)
     code = main(["solve", "--bend-deg", "25", "-25", "0", "0", "--json"])
     captured = capsys.readouterr()
     assert code == 4
@@ -341,11 +341,11 @@ def test_unstable_exit_4(monkeypatch, capsys):
 
 def test_not_converged_exit_3(monkeypatch, capsys):
     """Tolerances below machine precision cannot be met: exit 3 with the residuals."""
-    import serpentail.cli.app as cli
+    import serpentail.statics.solver as solver
 
-    real = cli.solve_statics
+    real = solver.solve_statics
     tight = st.Tolerances(equilibrium_Nm=1e-30)
-    monkeypatch.setattr(cli, "solve_statics", lambda d, L: real(d, L, tolerances=tight))
+    monkeypatch.setattr(solver, "solve_statics", lambda d, L: real(d, L, tolerances=tight))
     assert main(["solve"]) == 3
     captured = capsys.readouterr()
     assert captured.out == ""
@@ -356,12 +356,12 @@ def test_not_converged_exit_3(monkeypatch, capsys):
 
 
 def test_internal_error_exit_1_without_traceback(monkeypatch, capsys):
-    import serpentail.cli.app as cli
+    import serpentail.statics.solver as solver
 
     def broken(design, lengths):
         raise ZeroDivisionError("a bug")
 
-    monkeypatch.setattr(cli, "solve_statics", broken)
+    monkeypatch.setattr(solver, "solve_statics", broken)
     assert main(["solve"]) == 1
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1
@@ -396,12 +396,12 @@ def test_exit_codes_are_distinct_per_failure_kind():
 
 
 def test_interrupt_exit_130_without_traceback(monkeypatch, capsys):
-    import serpentail.cli.app as cli
+    import serpentail.statics.solver as solver
 
     def interrupted(design, lengths):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "solve_statics", interrupted)
+    monkeypatch.setattr(solver, "solve_statics", interrupted)
     assert main(["solve", "--json"]) == 130
     captured = capsys.readouterr()
     assert captured.err.strip() == "serpentail: interrupted"
@@ -410,12 +410,72 @@ def test_interrupt_exit_130_without_traceback(monkeypatch, capsys):
 
 def test_first_run_note_while_the_kernels_compile(monkeypatch, capsys):
     """Before the kernels are cached, the CLI says why the first run takes a minute."""
-    import serpentail.cli.app as cli
+    import serpentail.kernels as kernels
+    from serpentail.cli.app import FIRST_RUN_NOTE
 
-    monkeypatch.setattr(cli, "compiled_on_disk", lambda: False)
+    monkeypatch.setattr(kernels, "compiled_on_disk", lambda: False)
     assert main(["solve"]) == 0
     err = capsys.readouterr().err
-    assert err.strip() == cli.FIRST_RUN_NOTE
-    monkeypatch.setattr(cli, "compiled_on_disk", lambda: True)
+    assert err.strip() == FIRST_RUN_NOTE
+    assert main(["design"]) == 0  # solves nothing, compiles nothing: no note
+    assert capsys.readouterr().err == ""
+    monkeypatch.setattr(kernels, "compiled_on_disk", lambda: True)
     assert main(["solve"]) == 0
     assert capsys.readouterr().err == ""
+
+
+# --------------------------------------------------------------------------- fast start
+HEAVY = ("numba", "scipy.optimize", "matplotlib", "mujoco")
+
+
+def imported_modules(*args: str) -> set[str]:
+    """Every module that ``python -X importtime -m serpentail.cli ARGS`` imports."""
+    proc = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m", "serpentail.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    names = set()
+    for line in proc.stderr.splitlines():
+        if line.startswith("import time:") and line.count("|") == 2:
+            names.add(line.rsplit("|", 1)[1].strip())
+    assert "serpentail.cli.app" in names, proc.stderr[-2000:]
+    return names
+
+
+@pytest.mark.parametrize("args", [("--help",), ("sweep", "--help"), ("bench", "--help")])
+def test_help_imports_nothing_heavy(args):
+    """Building the parser loads no solver, plotting or MuJoCo (they load inside ``run``)."""
+    names = imported_modules(*args)
+    assert [m for m in HEAVY if m in names] == []
+
+
+def test_solve_does_not_import_matplotlib_or_mujoco():
+    names = imported_modules("solve")
+    assert "numba" in names  # it did solve
+    assert "matplotlib" not in names and "mujoco" not in names
+
+
+def test_parser_choices_are_the_library_names():
+    """The parser's light copies of the study and method names are the library's."""
+    from serpentail.cli import _common
+    from serpentail.studies import STUDY_NAMES
+    from serpentail.sweep import METHODS
+
+    assert _common.STUDY_NAMES == STUDY_NAMES
+    assert _common.METHODS == METHODS
+
+
+def test_every_subcommand_follows_the_protocol():
+    from serpentail.cli.app import SUBCOMMANDS, build_parser
+
+    names = [mod.NAME for mod in SUBCOMMANDS]
+    assert names == ["solve", "design", "reproduce", "sweep", "export-mjcf", "bench"]
+    for mod in SUBCOMMANDS:
+        assert isinstance(mod.HELP, str) and mod.HELP
+        assert callable(mod.add_arguments) and callable(mod.run)
+    parser = build_parser()
+    for name in names:
+        args = parser.parse_args([name] if name != "sweep" else [name, "parallel"])
+        assert args.command == name and hasattr(args, "debug")

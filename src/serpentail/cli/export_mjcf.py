@@ -11,7 +11,7 @@ from pathlib import Path
 
 from ..errors import CommandError
 from ..fileio import write_atomic
-from .app import (
+from ._common import (
     EXIT_OK,
     add_command_arguments,
     add_design_argument,

@@ -10,13 +10,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..studies import STUDY_NAMES
+from ._common import EXIT_NO_EQUILIBRIUM, EXIT_OK, STUDY_NAMES
 
 NAME = "reproduce"
 HELP = "reproduce the paper's Section 5: figures (PNG, SVG), CSVs and report.md"
 #: Default output folder (``results/`` is not tracked by git).
 DEFAULT_OUT = "results/paper"
-EXIT_OK, EXIT_NO_EQUILIBRIUM = 0, 3
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -43,8 +42,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
-    """Run :func:`serpentail.reproduce.report.reproduce`; print the files written."""
-    from ..reproduce.report import reproduce  # matplotlib is imported only when needed
+    """Run :func:`serpentail.reproduce.run.reproduce`; print the files written."""
+    from ..reproduce.run import reproduce  # the solver and matplotlib: only when run
 
     res = reproduce(
         args.out,

@@ -16,13 +16,23 @@ from __future__ import annotations
 
 import argparse
 import sys
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..errors import CommandError
-from ..studies import STUDY_NAMES, Study, bend_study, paper_study
-from ..sweep import METHODS, SweepResult
-from .app import EXIT_CODES, EXIT_OK, add_design_argument, design_from_args
+from ._common import (
+    EXIT_CODES,
+    EXIT_OK,
+    METHODS,
+    STUDY_NAMES,
+    add_design_argument,
+    design_from_args,
+)
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from ..studies import Study
+    from ..sweep import SweepResult
 
 NAME = "sweep"
 HELP = "a sweep of solves by continuation: a paper study or a uniform-bend command sweep"
@@ -30,7 +40,7 @@ STDOUT = "-"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The study or the bend sweep, ``--design``, ``--method``, ``--csv``, ``--json``."""
+    """Add the study or the bend sweep, ``--design``, ``--method``, ``--csv``, ``--json``."""
     parser.add_argument(
         "study",
         nargs="?",
@@ -63,6 +73,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _bend_command(values, name: str, n_segments: int) -> tuple[np.ndarray, np.ndarray]:
+    """(beta, gamma) [deg], each shape (n_segments,), of one ``--bend-*-deg`` command."""
+    import numpy as np
+
     if values is None:
         raise CommandError(f"{name}: required for a bend sweep")
     if len(values) != 2 * n_segments:
@@ -77,7 +90,11 @@ def _bend_command(values, name: str, n_segments: int) -> tuple[np.ndarray, np.nd
 
 
 def study_from_args(args) -> Study:
-    """The study named by ``STUDY``, or the bend sweep of ``--bend-from/to-deg``."""
+    """Build the study named by ``STUDY``, or the bend sweep of ``--bend-from/to-deg``."""
+    import numpy as np
+
+    from ..studies import bend_study, paper_study
+
     design = design_from_args(args)
     bend = args.bend_from_deg is not None or args.bend_to_deg is not None
     if args.study is not None:
@@ -132,6 +149,8 @@ def _yes(flag) -> str:
 
 def _exit_code(res: SweepResult) -> int:
     """0 when every step is verified; else the exit code of the first failed step's status."""
+    import numpy as np
+
     if res.success.all():
         return EXIT_OK
     first = res.results[int(np.flatnonzero(~res.success)[0])]
@@ -140,6 +159,8 @@ def _exit_code(res: SweepResult) -> int:
 
 def run(args) -> int:
     """Build the sweep, solve it, print and write the results."""
+    import numpy as np
+
     if args.csv == STDOUT and args.json == STDOUT:
         raise CommandError("--csv - and --json -: only one of them can go to stdout")
     study = study_from_args(args)
