@@ -346,6 +346,80 @@ def test_warm_start_matches_cold_solve(paper):
     np.testing.assert_allclose(np.degrees(warm_q.q), np.degrees(cold.q), rtol=0, atol=1e-7)
 
 
+def test_warm_start_reports_its_phase(paper):
+    """A warm start from a nearby result converges in the warm-start phase; the same
+    command from joint angles alone (no active set to reuse) does not."""
+    previous = solve_statics(paper, bend_lengths(paper, [9.5, -6], [4, 3]))
+    lengths = bend_lengths(paper, [10, -6], [4, 3])
+    assert solve_statics(paper, lengths, initial=previous).message == "converged (warm start)"
+    from_angles = solve_statics(paper, lengths, initial=previous.q)
+    assert from_angles.message == "converged (Newton from the start)"
+
+
+# --------------------------------------------------------------------------- phases alone
+def test_the_phases_are_tried_in_the_documented_order():
+    """docs/model.md ("How the solver finds it") and the messages name these phases."""
+    from serpentail.statics.phases import DESCENT_PHASES, NEWTON_PHASES, PHASES
+
+    assert [p.name for p in PHASES] == [
+        "warm start",
+        "Newton from the start",
+        "SLSQP",
+        "feasibility restoration",
+        "augmented Lagrangian",
+    ]
+    assert NEWTON_PHASES + DESCENT_PHASES == PHASES
+    assert not any(p.reported for p in NEWTON_PHASES) and all(p.reported for p in DESCENT_PHASES)
+
+
+@pytest.mark.parametrize("name", ["SLSQP", "feasibility restoration", "augmented Lagrangian"])
+def test_each_descent_phase_alone_finds_the_baseline(paper, baseline, name):
+    """Each descent phase with its Newton polish, from a start bent 20 deg the wrong way
+    (cables longer than commanded, so the restoration has work to do), reaches the
+    paper's baseline equilibrium that the fast path finds."""
+    from serpentail.statics.active_set import build_equilibrium
+    from serpentail.statics.phases import Kind, run_phase
+
+    lengths = straight_cable_lengths(paper)
+    start = np.asarray(uniform_bend(paper, [20, 20], [0, 0]), dtype=float)
+    assert np.any(cable_lengths(paper, start) > lengths + 1e-3)  # the start is infeasible
+    outcome = run_phase(name, paper, lengths, start)
+    assert outcome.kind is Kind.CONVERGED and outcome.nit > 0
+    cand = outcome.candidate
+    assert cand.note == f"converged ({name})" and cand.nit == outcome.nit
+    eq, _ = build_equilibrium(paper, lengths, cand, Tolerances(), cand.nit, cand.note)
+    assert eq.success and eq.stable
+    np.testing.assert_allclose(np.degrees(eq.q), np.degrees(baseline.q), rtol=0, atol=1e-7)
+    np.testing.assert_allclose(eq.tensions_N, baseline.tensions_N, atol=1e-7)
+
+
+def test_phases_that_do_not_apply(paper):
+    """No previous result: no warm-start phase.  A start that meets the commands: no
+    feasibility restoration (SLSQP already ran from it).  Commands that nothing meets:
+    the restoration fails and says which cable stays too long."""
+    from serpentail.statics.phases import Kind, run_phase
+
+    lengths = straight_cable_lengths(paper)
+    straight = np.zeros(paper.n_joints)
+    assert run_phase("warm start", paper, lengths, straight).kind is Kind.NOT_APPLICABLE
+    restoration = run_phase("feasibility restoration", paper, lengths, straight)
+    assert restoration.kind is Kind.NOT_APPLICABLE and restoration.nit == 0
+    infeasible = np.array([0.18, 0.24, 0.24, 0.42, 0.48, 0.48])
+    failed = run_phase("feasibility restoration", paper, infeasible, straight)
+    assert failed.kind is Kind.FAILED and failed.candidate is None
+    assert failed.reason.startswith("the commands look infeasible within the joint limits")
+
+
+def test_importing_the_solver_leaves_scipy_optimize_out():
+    """scipy.optimize is imported only by the phases that use it (the descents)."""
+    import subprocess
+    import sys
+
+    code = "import sys, serpentail.statics.solver; print('scipy.optimize' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
 # --------------------------------------------------------------------------- (h) Fig. 4
 def test_parallel_sweep_tension_trend(paper):
     """Fig. 4: T_1-1 rises with the parallel bend up to 15 deg, then falls at 20 deg."""

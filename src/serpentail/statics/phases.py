@@ -207,6 +207,14 @@ NEWTON_PHASES: tuple[Phase, ...] = PHASES[:2]
 DESCENT_PHASES: tuple[Phase, ...] = PHASES[2:]
 
 
+def _found(phase: Phase, outcome: Outcome, nit_before: int) -> Outcome:
+    """Name the converged ``outcome`` of ``phase``; count ``nit_before`` iterations too."""
+    cand = dataclasses.replace(
+        outcome.candidate, nit=nit_before + outcome.nit, note=f"converged ({phase.name})"
+    )
+    return Outcome.converged(cand)
+
+
 def walk(
     phases: Sequence[Phase], design: TailDesign, lcmd: np.ndarray, start: Start, tol: Tolerances
 ) -> Outcome:
@@ -236,10 +244,7 @@ def walk(
     for phase in phases:
         outcome = phase.run(design, lcmd, start, tol)
         if outcome.kind is Kind.CONVERGED:
-            found = dataclasses.replace(
-                outcome.candidate, nit=nit + outcome.nit, note=f"converged ({phase.name})"
-            )
-            return Outcome.converged(found)
+            return _found(phase, outcome, nit)
         nit += outcome.nit
         if outcome.kind is Kind.FAILED:
             if phase.reported:
@@ -290,9 +295,12 @@ def run_phase(
     Returns
     -------
     Outcome
-        As from :func:`walk` over that phase alone.
+        The phase's own outcome; when converged, its candidate has the note
+        ``f"converged ({name})"`` (as from :func:`walk`).
     """
     if not isinstance(start, Start):
         start = Start(np.ascontiguousarray(start, dtype=float))
     lcmd = np.ascontiguousarray(lengths_m, dtype=float)
-    return walk((phase_named(name),), design, lcmd, start, tolerances or Tolerances())
+    phase = phase_named(name)
+    outcome = phase.run(design, lcmd, start, tolerances or Tolerances())
+    return _found(phase, outcome, 0) if outcome.kind is Kind.CONVERGED else outcome
