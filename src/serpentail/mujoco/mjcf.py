@@ -167,7 +167,9 @@ def body_inertias(design: TailDesign) -> BodyInertias:
 
 
 def spring_anchor_local_m(design: TailDesign) -> tuple[np.ndarray, np.ndarray]:
-    """Spring anchors in the frames of the bodies they are fixed to (Table 1).
+    """Return the spring anchors in the frames of the bodies they are fixed to (Table 1).
+
+    Read from the design's single source, ``design.arrays.spring_anchor_local_m``.
 
     Returns
     -------
@@ -176,12 +178,8 @@ def spring_anchor_local_m(design: TailDesign) -> tuple[np.ndarray, np.ndarray]:
         frame of disk ``i-1`` (beta) or joint center ``i`` (gamma), ``child`` in that of
         joint center ``i`` (beta) or disk ``i`` (gamma); each relative to its body origin.
     """
-    arr = design.arrays
-    parent = arr.spring_parent_anchor_m.copy()  # relative to the joint center
-    child = arr.spring_child_anchor_m.copy()
-    parent[0, :, 2] += design.disk_to_joint_m  # disk i-1 origin is a below the joint center
-    child[1, :, 2] -= design.joint_to_disk_m  # disk i origin is b beyond the joint center
-    return parent, child
+    local = design.arrays.spring_anchor_local_m
+    return local[:, 0].copy(), local[:, 1].copy()
 
 
 def spring_rest_lengths_m(design: TailDesign) -> np.ndarray:
@@ -201,6 +199,7 @@ def _num(x: float) -> str:
 
 
 def _vec(v: Sequence[float]) -> str:
+    """Space-separated :func:`_num` of every value."""
     return " ".join(_num(x) for x in v)
 
 
