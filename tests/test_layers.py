@@ -223,3 +223,14 @@ def test_modules_and_functions_are_short(path):
         and node.end_lineno - node.lineno + 1 > MAX_FUNCTION_LINES
     ]
     assert long == []
+
+
+def test_the_architecture_page_has_a_line_for_every_module():
+    page = (SRC.parents[1] / "docs" / "architecture.md").read_text(encoding="utf-8")
+    missing = [
+        str(path.relative_to(SRC))
+        for path in sorted(SRC.rglob("*.py"))
+        if path.name not in ("__init__.py", "__main__.py")
+        and f"`{path.relative_to(SRC).as_posix()}`" not in page
+    ]
+    assert missing == []
