@@ -52,18 +52,13 @@ from .active_set import Candidate, active_set_guesses, build_equilibrium
 from .equilibrium import Residuals, StaticEquilibrium, Tolerances
 from .feasibility import check_feasibility
 from .phases import DESCENT_PHASES, NEWTON_PHASES, PHASES, Kind, Outcome, Phase, walk
-from .start import Start, start_from, uniform_bend_start
+from .start import Start, start_from
 from .verdicts import classify, infeasible_result, require_success, singular_result
 
 __all__ = ["Tolerances", "Residuals", "StaticEquilibrium", "solve_statics", "require_success"]
 
 #: Size of the step off a saddle, along the negative-curvature direction [rad].
 SADDLE_STEP_RAD = 0.05
-
-#: The old private name of :func:`serpentail.statics.start.uniform_bend_start`, kept while
-#: serpentail/bench/baseline.py still imports it from here.
-_initial_guess = uniform_bend_start
-
 
 def solve_statics(
     design: TailDesign,
