@@ -16,9 +16,9 @@ from serpentail.statics.evaluation import evaluate
 
 N_SAMPLES = 8
 OUTPUTS = (
-    "moments",
-    "mount_force_N",
-    "mount_moment_Nm",
+    "moments_Nm",
+    "base_force_N",
+    "base_moment_Nm",
     "joint1_force_N",
     "joint1_moment_Nm",
     "com_m",
@@ -64,8 +64,8 @@ def _assert_close(name, got, want, tol):
 def _check_design(design, rng, random_q):
     params = kernel_params(design)
     for q, t in _samples(design, rng, random_q):
-        got = loads_kernel(q, t, params)
-        assert len(got) == len(OUTPUTS)
+        view = loads_kernel(q, t, params)
+        got = [view.moments_Nm, *(getattr(view.loads, name) for name in OUTPUTS[1:])]
         for name, g, w in zip(OUTPUTS, got, _reference(design, q, t), strict=True):
             _assert_close(name, g, w, 1e-12)
 
@@ -82,7 +82,7 @@ def test_massless_tail(paper, rng, random_q):
     design = paper.replace(disk_mass_kg=0.0, tip_disk_mass_kg=0.0, joint_center_mass_kg=0.0)
     _check_design(design, rng, random_q)
     q, t = _samples(design, rng, random_q)[0]
-    com = loads_kernel(q, t, kernel_params(design))[5]
+    com = loads_kernel(q, t, kernel_params(design)).loads.com_m
     assert np.array_equal(com, np.zeros(3))
 
 
@@ -96,7 +96,7 @@ def test_virtual_work(any_design, rng, random_q):
     for q, t in _samples(any_design, rng, random_q):
         ev = evaluate(any_design, q, order=1)
         want = -(ev.grad + ev.jac.T @ t)
-        _assert_close("virtual work", loads_kernel(q, t, params)[0], want, 1e-10)
+        _assert_close("virtual work", loads_kernel(q, t, params).moments_Nm, want, 1e-10)
 
 
 def test_mount_carries_the_weight(any_design, rng, random_q):
@@ -105,6 +105,7 @@ def test_mount_carries_the_weight(any_design, rng, random_q):
     params = kernel_params(any_design)
     weight = any_design.total_mass_kg * any_design.gravity_m_s2
     for q, t in _samples(any_design, rng, random_q):
-        _, force, moment, _, _, com, _, _ = loads_kernel(q, t, params)
-        _assert_close("mount force", force, [-weight, 0.0, 0.0], 1e-11)
-        _assert_close("mount moment", moment, np.cross(com, [-weight, 0.0, 0.0]), 1e-11)
+        loads = loads_kernel(q, t, params).loads
+        _assert_close("mount force", loads.base_force_N, [-weight, 0.0, 0.0], 1e-11)
+        want = np.cross(loads.com_m, [-weight, 0.0, 0.0])
+        _assert_close("mount moment", loads.base_moment_Nm, want, 1e-11)

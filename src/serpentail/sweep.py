@@ -25,7 +25,7 @@ import numpy as np
 from .design.tail import TailDesign
 from .errors import CommandError
 from .fileio import csv_text, write_atomic
-from .kernels import blas_threads_for, kernel_params
+from .kernels import Loads, blas_threads_for, kernel_params
 from .kernels.sweep import warm_sweep_kernel
 from .model.kinematics import split_angles
 from .statics.equilibrium import StaticEquilibrium, Tolerances
@@ -213,8 +213,9 @@ class _Progress:
 
 
 def _warm_batch(design_list, lengths, start, previous, tolerances) -> list[StaticEquilibrium]:
-    """Steps ``start, start + 1, ...`` that share one design, each warm-started from the
-    last, in one compiled call (:func:`serpentail.kernels.sweep.warm_sweep_kernel`).
+    """Solve steps ``start, start + 1, ...`` that share one design in one compiled call.
+
+    Each is warm-started from the last (:func:`serpentail.kernels.sweep.warm_sweep_kernel`).
 
     Returns the verified stable results of the leading steps; it stops at the first step
     that the warm Newton iteration cannot finish with a verified stable equilibrium (the
@@ -237,7 +238,7 @@ def _warm_batch(design_list, lengths, start, previous, tolerances) -> list[Stati
     )
     lcmds = np.ascontiguousarray(lengths[start:stop], dtype=float)
     with blas_threads_for(design.n_joints):
-        done, out = warm_sweep_kernel(
+        done, steps = warm_sweep_kernel(
             np.ascontiguousarray(previous.q, dtype=float),
             np.asarray(previous.taut, dtype=np.bool_),
             np.asarray(previous.stop_sign, dtype=np.int64),
@@ -246,31 +247,70 @@ def _warm_batch(design_list, lengths, start, previous, tolerances) -> list[Stati
             tols,
             4 * (design.n_cables + design.n_joints),
         )
-    q, taut, stops, tensions, reactions, res, margin, energy, lens, rule, nit, vec, rot = out
     batch = []
     for i in range(done):
         result = equilibrium_from_check(
             design,
             lcmds[i],
-            q[i],
-            lens[i],
-            energy[i],
-            tensions[i],
-            taut[i],
-            stops[i],
-            reactions[i],
-            res[i],
-            margin[i],
-            (vec[0, i], vec[1, i], vec[2, i], vec[3, i], vec[4, i], vec[5, i], rot[i]),
+            steps.q[i],
+            steps.lengths_m[i],
+            steps.energy_J[i],
+            steps.tensions_N[i],
+            steps.taut[i],
+            steps.stop_sign[i],
+            steps.reactions_Nm[i],
+            steps.residuals[i],
+            steps.margin[i],
+            Loads._make(field[i] for field in steps.loads),
             tol,
-            nit=int(nit[i]),
+            nit=int(steps.nit[i]),
             note="converged (warm start)",
-            tension_rule=TENSION_RULES[int(rule[i])],
+            tension_rule=TENSION_RULES[int(steps.rule[i])],
         )
         if not (result.success and result.stable):  # the kernel's verdict, re-read
             break
         batch.append(result)
     return batch
+
+
+def _steps(designs, lengths_m, values) -> tuple[list[TailDesign], np.ndarray, np.ndarray]:
+    """Check and broadcast the arguments of :func:`sweep` to one entry per step.
+
+    Returns
+    -------
+    design_list : list of TailDesign (S,)
+    lengths : ndarray (S, C)
+        Commanded cable lengths of every step [m].
+    values : ndarray (S,)
+        The swept parameter (0, 1, 2, ... by default).
+    """
+    lengths = np.asarray(lengths_m, dtype=float)
+    if isinstance(designs, TailDesign):
+        n_steps = 1 if lengths.ndim == 1 else lengths.shape[0]
+        design_list = [designs] * n_steps
+    else:
+        design_list = list(designs)
+        n_steps = len(design_list)
+    if n_steps == 0:
+        raise CommandError("sweep: no steps (empty list of designs or commands)")
+    if lengths.ndim == 1:
+        lengths = np.broadcast_to(lengths, (n_steps, lengths.shape[0]))
+    if lengths.ndim != 2 or lengths.shape[0] != n_steps:
+        raise CommandError(
+            f"lengths_m: need shape (C,) or ({n_steps}, C) for {n_steps} steps, "
+            f"got {np.shape(lengths_m)}"
+        )
+    shape0 = (design_list[0].n_joints, design_list[0].n_cables)
+    for k, d in enumerate(design_list):
+        if (d.n_joints, d.n_cables) != shape0:
+            raise CommandError(
+                f"designs[{k}]: every design of a sweep needs {shape0[0]} joints and "
+                f"{shape0[1]} cables, got {d.n_joints} and {d.n_cables}"
+            )
+    vals = np.arange(n_steps, dtype=float) if values is None else np.asarray(values, float)
+    if vals.shape != (n_steps,):
+        raise CommandError(f"values: need {n_steps} values, got shape {vals.shape}")
+    return design_list, lengths, vals
 
 
 def sweep(
@@ -327,32 +367,8 @@ def sweep(
     """
     if method not in METHODS:  # before any step is solved
         raise CommandError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
-    lengths = np.asarray(lengths_m, dtype=float)
-    if isinstance(designs, TailDesign):
-        n_steps = 1 if lengths.ndim == 1 else lengths.shape[0]
-        design_list = [designs] * n_steps
-    else:
-        design_list = list(designs)
-        n_steps = len(design_list)
-    if n_steps == 0:
-        raise CommandError("sweep: no steps (empty list of designs or commands)")
-    if lengths.ndim == 1:
-        lengths = np.broadcast_to(lengths, (n_steps, lengths.shape[0]))
-    if lengths.ndim != 2 or lengths.shape[0] != n_steps:
-        raise CommandError(
-            f"lengths_m: need shape (C,) or ({n_steps}, C) for {n_steps} steps, "
-            f"got {np.shape(lengths_m)}"
-        )
-    shape0 = (design_list[0].n_joints, design_list[0].n_cables)
-    for k, d in enumerate(design_list):
-        if (d.n_joints, d.n_cables) != shape0:
-            raise CommandError(
-                f"designs[{k}]: every design of a sweep needs {shape0[0]} joints and "
-                f"{shape0[1]} cables, got {d.n_joints} and {d.n_cables}"
-            )
-    vals = np.arange(n_steps, dtype=float) if values is None else np.asarray(values, float)
-    if vals.shape != (n_steps,):
-        raise CommandError(f"values: need {n_steps} values, got shape {vals.shape}")
+    design_list, lengths, vals = _steps(designs, lengths_m, values)
+    n_steps = len(design_list)
     kin = None if kinematic_q is None else np.asarray(kinematic_q, dtype=float)
 
     bar = _Progress(n_steps, f"sweep {parameter_name}", progress)

@@ -1,13 +1,16 @@
 """Compiled (numba) kernels of the numerical core, single configuration, no temporaries.
 
 The numpy modules (:mod:`serpentail.model.kinematics`, :mod:`serpentail.model.cables`,
-:mod:`serpentail.model.springs`, :mod:`serpentail.model.gravity`, :mod:`serpentail.model.loads`) are the
-batched reference implementations; these kernels compute the same quantities for one
-configuration at a time, fast enough for a solver loop, and are tested against them
-(tests/test_kernels.py).  Why numba: docs/performance.md.
+:mod:`serpentail.model.springs`, :mod:`serpentail.model.gravity`,
+:mod:`serpentail.model.loads`) are the batched reference implementations; these kernels
+compute the same quantities for one configuration at a time, fast enough for a solver
+loop, and are tested against them (tests/test_kernels.py).  Why numba:
+docs/performance.md.
 
-Every kernel takes the design as the flat tuple of :func:`kernel_params`.  Kernels are
-compiled on first use and cached on disk (``cache=True``), so only the very first call
+Every kernel takes the design as the named tuple :class:`KernelParams` of
+:func:`kernel_params` and returns its results as the named tuples of
+:mod:`serpentail.kernels.results`.  Kernels are compiled on first use and cached on disk
+(``cache=True``), so only the very first call
 after installation pays the compilation.
 """
 
@@ -17,8 +20,39 @@ from pathlib import Path
 
 from .linalg import LAPACK_MIN_SIZE
 from .params import KernelParams, kernel_params
+from .results import (
+    ActiveSetGuess,
+    ActiveSetResult,
+    CheckResult,
+    EnergyEval,
+    FinishResult,
+    ForceView,
+    Frames,
+    Loads,
+    NewtonResult,
+    SweepSteps,
+    UniformBend,
+    WarmSweep,
+)
 
-__all__ = ["KernelParams", "kernel_params", "compiled_on_disk", "blas_threads_for"]
+__all__ = [
+    "KernelParams",
+    "kernel_params",
+    "compiled_on_disk",
+    "blas_threads_for",
+    "ActiveSetGuess",
+    "ActiveSetResult",
+    "CheckResult",
+    "EnergyEval",
+    "FinishResult",
+    "ForceView",
+    "Frames",
+    "Loads",
+    "NewtonResult",
+    "SweepSteps",
+    "UniformBend",
+    "WarmSweep",
+]
 
 
 @functools.cache
@@ -29,9 +63,10 @@ def _blas_controller():
 
 
 def blas_threads_for(n_joints: int):
-    """Context in which a solve of ``n_joints`` joints runs: BLAS limited to one thread
-    when the kernels call LAPACK (more than :data:`LAPACK_MIN_SIZE` joints), else
-    nothing.
+    """Return the context in which a solve of ``n_joints`` joints runs.
+
+    BLAS is limited to one thread when the kernels call LAPACK (more than
+    :data:`LAPACK_MIN_SIZE` joints); otherwise the context does nothing.
 
     The matrices are too small for BLAS threads to pay: on a loaded 2-core machine
     OpenBLAS threads made a 2 x 48-subsegment solve 100 times slower
@@ -43,8 +78,11 @@ def blas_threads_for(n_joints: int):
 
 
 def compiled_on_disk() -> bool | None:
-    """Whether the kernels' compiled code is cached next to them (True), not yet (False),
-    or unknown (None: the package directory is read-only, so numba caches elsewhere)."""
+    """Tell whether the kernels' compiled code is cached next to them.
+
+    True if it is, False if not yet, None if unknown (the package directory is
+    read-only, so numba caches elsewhere).
+    """
     cache = Path(__file__).parent / "__pycache__"
     if any(cache.glob("newton.active_set_kernel-*.nbi")):
         return True

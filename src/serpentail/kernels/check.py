@@ -1,9 +1,10 @@
-"""Compiled self-check of a candidate equilibrium: every residual of
-:class:`serpentail.statics.equilibrium.Residuals`, the stability margin and the loads, in one call.
+"""Compiled self-check of a candidate equilibrium, in one call.
 
-The joint moments come from the force recursion (:func:`.loads.loads_kernel`), not from
-the energy gradient the solver used; the stability margin is the smallest eigenvalue of
-the Lagrangian Hessian on the tangent space of the strongly active constraints.
+Every residual of :class:`serpentail.statics.equilibrium.Residuals`, the stability margin
+and the loads.  The joint moments come from the force recursion
+(:func:`.loads.loads_kernel`), not from the energy gradient the solver used; the
+stability margin is the smallest eigenvalue of the Lagrangian Hessian on the tangent
+space of the strongly active constraints.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from .linalg import (
     reduced_hessian_margin_kernel,
 )
 from .loads import loads_kernel
+from .results import CheckResult, FinishResult
 
 __all__ = ["check_kernel", "finish_kernel"]
 
@@ -31,13 +33,17 @@ def check_kernel(
     Parameters
     ----------
     q : ndarray (2N,)
+        Joint angles [rad].
     lcmd : ndarray (C,)
+        Commanded cable lengths [m].
     tensions : ndarray (C,)
+        Cable tensions [N].
     taut : ndarray (C,) of bool
     stop_sign : ndarray (2N,) of int64
     reactions : ndarray (2N,)
         Stop reaction magnitudes [N m].
     hess, blocks, lengths, jac : ndarray
+        ``hess``, ``cable_hess_blocks``, ``lengths_m`` and ``jac`` of
         :func:`.energy.evaluate_kernel` at ``q`` (order 2).
     params : KernelParams
     strong : float
@@ -45,17 +51,10 @@ def check_kernel(
 
     Returns
     -------
-    residuals : ndarray (6,)
-        equilibrium [N m], length error [m], slack violation [m], negative tension [N],
-        negative stop reaction [N m], limit violation [rad].
-    margin : float
-    direction : ndarray (2N,)
-    loads : tuple
-        The outputs of :func:`.loads.loads_kernel` after ``moments``: mount force and
-        moment, joint-1 force and moment, COM, tip position, tip rotation.
+    CheckResult
     """
     n_c, n_j = lcmd.shape[0], q.shape[0]
-    lim = params[13]
+    lim = params.joint_limit_rad
     strong_taut = np.zeros(n_c, dtype=np.bool_)
     for c in range(n_c):
         strong_taut[c] = taut[c] and tensions[c] > strong
@@ -67,7 +66,8 @@ def check_kernel(
     hl = lagrangian_hessian_kernel(hess, blocks, tensions)
     margin, direction = reduced_hessian_margin_kernel(hl, normals)
 
-    moments, f_base, m_base, f_j1, m_j1, com, tip_p, tip_r = loads_kernel(q, tensions, params)
+    view = loads_kernel(q, tensions, params)
+    moments = view.moments_Nm
     res = np.zeros(6)
     for j in range(n_j):
         res[0] = max(res[0], abs(moments[j] - stop_sign[j] * reactions[j]))
@@ -82,37 +82,35 @@ def check_kernel(
         res[3] = max(res[3], -tensions[c])
     if np.isnan(np.sum(moments)) or np.isnan(np.sum(lengths)) or np.isnan(np.sum(q)):
         res[0] = np.nan
-    return res, margin, direction, (f_base, m_base, f_j1, m_j1, com, tip_p, tip_r)
+    return CheckResult(res, margin, direction, view.loads)
 
 
 @njit(cache=True)
 def finish_kernel(q, lcmd, taut, stop_sign, params, strong):
-    """A converged candidate's tensions and stop reactions (the rule of
-    :func:`.linalg.multipliers_kernel`), then :func:`check_kernel`.
+    """Compute a converged candidate's multipliers, then run :func:`check_kernel`.
+
+    The tensions and stop reactions follow the rule of :func:`.linalg.multipliers_kernel`.
 
     Parameters
     ----------
     q : ndarray (2N,)
+        Joint angles [rad].
     lcmd : ndarray (C,)
+        Commanded cable lengths [m].
     taut : ndarray (C,) of bool
     stop_sign : ndarray (2N,) of int64
     params : KernelParams
     strong : float
+        As :func:`check_kernel`.
 
     Returns
     -------
-    energy : float
-    lengths : ndarray (C,)
-    tensions : ndarray (C,)
-    reactions : ndarray (2N,)
-    rule : int
-    residuals, margin, direction, loads
-        As :func:`check_kernel`.
+    FinishResult
     """
     n_c, n_j = lcmd.shape[0], q.shape[0]
-    energy, grad, hess, lengths, jac, blocks = evaluate_kernel(q, params, 2)
-    normals = constraint_normals_kernel(jac, taut, stop_sign)
-    lam, rule = multipliers_kernel(grad, normals)
+    ev = evaluate_kernel(q, params, 2)
+    normals = constraint_normals_kernel(ev.jac, taut, stop_sign)
+    lam, rule = multipliers_kernel(ev.grad, normals)
     tensions = np.zeros(n_c)
     reactions = np.zeros(n_j)
     r = 0
@@ -124,7 +122,28 @@ def finish_kernel(q, lcmd, taut, stop_sign, params, strong):
         if stop_sign[j] != 0:
             reactions[j] = lam[r]
             r += 1
-    res, margin, direction, loads = check_kernel(
-        q, lcmd, tensions, taut, stop_sign, reactions, hess, blocks, lengths, jac, params, strong
+    chk = check_kernel(
+        q,
+        lcmd,
+        tensions,
+        taut,
+        stop_sign,
+        reactions,
+        ev.hess,
+        ev.cable_hess_blocks,
+        ev.lengths_m,
+        ev.jac,
+        params,
+        strong,
     )
-    return energy, lengths, tensions, reactions, rule, res, margin, direction, loads
+    return FinishResult(
+        ev.energy_J,
+        ev.lengths_m,
+        tensions,
+        reactions,
+        rule,
+        chk.residuals,
+        chk.margin,
+        chk.direction,
+        chk.loads,
+    )

@@ -1,15 +1,17 @@
-"""Compiled energy view at one configuration: V, its gradient and Hessian, the cable
-lengths, their Jacobian and per-subsegment Hessian blocks.
+"""Compiled energy view at one configuration.
 
-The same closed forms as the numpy modules (:mod:`serpentail.model.gravity`,
-:mod:`serpentail.model.springs`, :mod:`serpentail.model.cables`), written as loops without temporary
-arrays; see those modules for the formulas.
+V, its gradient and Hessian, the cable lengths, their Jacobian and per-subsegment Hessian
+blocks: the same closed forms as the numpy modules (:mod:`serpentail.model.gravity`,
+:mod:`serpentail.model.springs`, :mod:`serpentail.model.cables`), written as loops without
+temporary arrays; see those modules for the formulas.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from .results import EnergyEval, Frames
 
 __all__ = ["evaluate_kernel", "lagrangian_hessian_kernel", "frames_kernel"]
 
@@ -18,10 +20,16 @@ __all__ = ["evaluate_kernel", "lagrangian_hessian_kernel", "frames_kernel"]
 def frames_kernel(q, a, b):
     """Joint-center and disk frames of one configuration.
 
+    Parameters
+    ----------
+    q : ndarray (2N,)
+        Joint angles [rad], chain order.
+    a, b : float
+        ``disk_to_joint_m`` and ``joint_to_disk_m`` [m].
+
     Returns
     -------
-    joint2base, disk2base : ndarray (N, 3, 3)
-    joint_center_m, disk_center_m : ndarray (N, 3)
+    Frames
     """
     n = q.shape[0] // 2
     r_jnt = np.empty((n, 3, 3))
@@ -50,15 +58,15 @@ def frames_kernel(q, a, b):
             pp[r] = p_dsk[i, r]
             for c in range(3):
                 prev[r, c] = r_dsk[i, r, c]
-    return r_jnt, r_dsk, p_jnt, p_dsk
+    return Frames(r_jnt, r_dsk, p_jnt, p_dsk)
 
 
 @njit(cache=True)
 def _gravity(q, params, energy_only, grad, hess):
-    a, b = params[0], params[1]
-    masses, com_off, g = params[10], params[11], params[12]
+    masses, com_off, g = params.body_mass_kg, params.disk_com_offset_m, params.gravity_m_s2
     n = q.shape[0] // 2
-    r_jnt, r_dsk, p_jnt, p_dsk = frames_kernel(q, a, b)
+    fr = frames_kernel(q, params.disk_to_joint_m, params.joint_to_disk_m)
+    r_jnt, r_dsk, p_jnt, p_dsk = fr.joint2base, fr.disk2base, fr.joint_center_m, fr.disk_center_m
     m_joints = 2 * n
     com = np.empty((m_joints, 3))
     for i in range(n):
@@ -102,8 +110,9 @@ def _gravity(q, params, energy_only, grad, hess):
 
 @njit(cache=True)
 def _springs(q, params, grad, hess):
-    c0s, ps, qs = params[4], params[5], params[6]
-    k_sub, f0_sub, rest = params[7], params[8], params[9]
+    c0s, ps, qs = params.spring_c0_m2, params.spring_p_m2, params.spring_q_m2
+    k_sub, f0_sub = params.stiffness_N_per_m, params.preload_N
+    rest = params.spring_rest_length_m
     energy = 0.0
     for j in range(q.shape[0]):
         h = j % 2
@@ -125,8 +134,8 @@ def _springs(q, params, grad, hess):
 
 @njit(cache=True)
 def _cables(q, params, lengths, jac, blocks, order):
-    a, b = params[0], params[1]
-    hole, mask = params[2], params[3]
+    a, b = params.disk_to_joint_m, params.joint_to_disk_m
+    hole, mask = params.hole_m, params.cable_mask
     n = q.shape[0] // 2
     n_cables = hole.shape[0]
     for i in range(n):
@@ -189,17 +198,12 @@ def evaluate_kernel(q, params, order):
 
     Returns
     -------
-    energy_J : float
-    grad : ndarray (2N,) [N m/rad]
-    hess : ndarray (2N, 2N) [N m/rad^2]
-    lengths_m : ndarray (C,)
-    jac : ndarray (C, 2N) [m/rad]
-    blocks : ndarray (C, N, 2, 2) [m/rad^2]
-        Arrays beyond ``order`` are returned as zeros.
+    EnergyEval
+        Arrays beyond ``order`` are zeros.
     """
     n_j = q.shape[0]
     n = n_j // 2
-    n_cables = params[2].shape[0]
+    n_cables = params.hole_m.shape[0]
     grad = np.zeros(n_j)
     hess = np.zeros((n_j, n_j))
     lengths = np.zeros(n_cables)
@@ -212,7 +216,7 @@ def evaluate_kernel(q, params, order):
         hess[:, :] = 0.0
     if order < 1:
         grad[:] = 0.0
-    return energy, grad, hess, lengths, jac, blocks
+    return EnergyEval(energy, grad, hess, lengths, jac, blocks)
 
 
 @njit(cache=True)

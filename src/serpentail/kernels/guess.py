@@ -12,13 +12,14 @@ import numpy as np
 from numba import njit
 
 from .energy import _cables
+from .results import UniformBend
 
 __all__ = ["uniform_bend_guess_kernel"]
 
 
 @njit(cache=True)
 def uniform_bend_guess_kernel(lcmd, params, sub_segment, cable_segment, n_segments):
-    """Joint angles ``(2N,)`` [rad] of the uniform bend that best meets ``lcmd``.
+    """Find the joint angles ``(2N,)`` [rad] of the uniform bend that best meets ``lcmd``.
 
     Parameters
     ----------
@@ -33,15 +34,11 @@ def uniform_bend_guess_kernel(lcmd, params, sub_segment, cable_segment, n_segmen
 
     Returns
     -------
-    q : ndarray (2N,)
-        Clipped to the joint range.
-    ok : bool
-        False when a segment has fewer than two cables (no uniform bend is defined; its
-        angles are then 0).
+    UniformBend
     """
     n = sub_segment.shape[0]
     n_c = lcmd.shape[0]
-    lim = params[13]
+    lim = params.joint_limit_rad
     q = np.zeros(2 * n)
     lengths = np.empty(n_c)
     jac = np.empty((n_c, 2 * n))
@@ -105,4 +102,4 @@ def uniform_bend_guess_kernel(lcmd, params, sub_segment, cable_segment, n_segmen
                 q[2 * i], q[2 * i + 1] = best[0], best[1]
     for k in range(2 * n):
         q[k] = min(max(q[k], -lim), lim)
-    return q, ok
+    return UniformBend(q, ok)

@@ -1,5 +1,8 @@
-"""Small dense linear algebra for the compiled solver: null spaces, multipliers, NNLS and
-the reduced-Hessian test (the compiled counterparts of :mod:`serpentail.statics.kkt`)."""
+"""Small dense linear algebra for the compiled solver.
+
+Null spaces, multipliers, NNLS and the reduced-Hessian test: the compiled counterparts of
+:mod:`serpentail.statics.kkt`.
+"""
 
 from __future__ import annotations
 
@@ -33,8 +36,9 @@ EPS = float(np.finfo(np.float64).eps)
 
 @njit(cache=True)
 def constraint_normals_kernel(jac, active, stop_sign):
-    """Rows: gradients of the active constraints, cables first, then stops
-    (:func:`serpentail.statics.kkt.constraint_normals`).
+    """Stack the gradients of the active constraints as rows, cables first, then stops.
+
+    The compiled :func:`serpentail.statics.kkt.constraint_normals`.
 
     Parameters
     ----------
@@ -56,9 +60,11 @@ def constraint_normals_kernel(jac, active, stop_sign):
 
 @njit(cache=True)
 def _null_space_qr(a, n):
-    """Null space of ``a`` (m, n) from a Householder QR of ``a^T`` with column pivoting;
+    """Find the null space of ``a`` (m, n) by a column-pivoted Householder QR of ``a^T``.
+
     ``ok`` is False when ``a`` is not clearly of full row rank (the caller then uses the
-    SVD)."""
+    SVD).
+    """
     m = a.shape[0]
     r = np.ascontiguousarray(a.T).copy()  # (n, m)
     vs = np.zeros((m, n))
@@ -121,9 +127,11 @@ def _null_space_qr(a, n):
 
 @njit(cache=True)
 def null_space_kernel(a, n):
-    """Orthonormal basis ``(n, k)`` of the null space of ``a`` ``(m, n)``: a pivoted
-    Householder QR when ``a`` clearly has full row rank, else the SVD with the relative
-    cutoff :data:`RANK_RTOL`."""
+    """Return an orthonormal basis ``(n, k)`` of the null space of ``a`` ``(m, n)``.
+
+    A pivoted Householder QR when ``a`` clearly has full row rank, else the SVD with the
+    relative cutoff :data:`RANK_RTOL`.
+    """
     m = a.shape[0]
     if m == 0:
         return np.eye(n)
@@ -142,8 +150,10 @@ def null_space_kernel(a, n):
 
 @njit(cache=True)
 def _gauss(a, b, rel_pivot, scale):
-    """Gaussian elimination with partial pivoting; ``ok`` is False (and ``x`` undefined)
-    when a pivot is at most ``rel_pivot * scale``."""
+    """Solve by Gaussian elimination with partial pivoting.
+
+    ``ok`` is False (and ``x`` undefined) when a pivot is at most ``rel_pivot * scale``.
+    """
     n = a.shape[0]
     m = a.copy()
     x = b.copy()
@@ -174,10 +184,12 @@ def _gauss(a, b, rel_pivot, scale):
 
 @njit(cache=True)
 def solve_kernel(a, b):
-    """``x`` with ``a x = b`` for a square ``a``: Gaussian elimination with partial
-    pivoting (LAPACK above :data:`LAPACK_MIN_SIZE`), or, when the system is singular or
-    nearly so (a pivot below 1e-13 of the largest entry; a LAPACK solution that blows
-    up), the minimum-norm least-squares solution."""
+    """Solve ``a x = b`` for a square ``a``.
+
+    Gaussian elimination with partial pivoting (LAPACK above :data:`LAPACK_MIN_SIZE`),
+    or, when the system is singular or nearly so (a pivot below 1e-13 of the largest
+    entry; a LAPACK solution that blows up), the minimum-norm least-squares solution.
+    """
     n = a.shape[0]
     if n == 0:
         return b.copy()
@@ -200,8 +212,10 @@ def solve_kernel(a, b):
 
 @njit(cache=True)
 def is_positive_definite_kernel(a, floor):
-    """Whether the symmetric ``a`` minus ``floor`` times the identity has a Cholesky
-    factor (all its eigenvalues exceed ``floor``)."""
+    """Tell whether the symmetric ``a`` minus ``floor`` times the identity is definite.
+
+    That is, whether it has a Cholesky factor (all eigenvalues of ``a`` exceed ``floor``).
+    """
     n = a.shape[0]
     if n > LAPACK_MIN_SIZE:
         shifted = a - floor * np.eye(n)
@@ -228,9 +242,11 @@ def is_positive_definite_kernel(a, floor):
 
 @njit(cache=True)
 def _independent_ls(a, b):
-    """Least-squares solution of ``a x = b`` (``a`` tall, ``m >= n``) through the normal
-    equations, and whether the columns of ``a`` are clearly independent (else the
-    caller falls back to the SVD)."""
+    """Solve ``a x = b`` (``a`` tall, ``m >= n``) in least squares by the normal equations.
+
+    Also returns whether the columns of ``a`` are clearly independent (else the caller
+    falls back to the SVD).
+    """
     n = a.shape[1]
     g = a.T @ a
     scale = 0.0
@@ -241,9 +257,11 @@ def _independent_ls(a, b):
 
 @njit(cache=True)
 def least_squares_kernel(a, b):
-    """Minimum-norm least-squares solution of ``a x = b`` and whether ``a`` has full
-    column rank: the normal equations when the columns are clearly independent, else
-    the SVD with the relative cutoff :data:`RANK_RTOL`."""
+    """Solve ``a x = b`` in least squares (minimum norm); tell whether ``a`` has full rank.
+
+    Full column rank, that is.  The normal equations when the columns are clearly
+    independent, else the SVD with the relative cutoff :data:`RANK_RTOL`.
+    """
     if a.shape[1] == 0:
         return np.zeros(0), True
     if a.shape[0] >= a.shape[1]:
@@ -256,9 +274,11 @@ def least_squares_kernel(a, b):
 
 @njit(cache=True)
 def _svd_lstsq(a, b, rcond):
-    """Minimum-norm least-squares solution of ``a x = b`` and the numerical rank, from the
-    thin SVD: singular values at most ``rcond`` times the largest are dropped (numpy's
-    ``lstsq(a, b, rcond)``, without compiling LAPACK's gelsd as well)."""
+    """Return the minimum-norm least-squares solution of ``a x = b`` and the rank (SVD).
+
+    From the thin SVD: singular values at most ``rcond`` times the largest are dropped
+    (numpy's ``lstsq(a, b, rcond)``, without compiling LAPACK's gelsd as well).
+    """
     m, n = a.shape
     x = np.zeros(n)
     if m == 0 or n == 0:
@@ -330,8 +350,10 @@ def nnls_kernel(a, b, max_iter):
 
 @njit(cache=True)
 def multipliers_kernel(grad, normals):
-    """Non-negative ``lam`` that best satisfies ``grad + normals^T lam = 0``; the rule of
-    :func:`serpentail.statics.kkt.multipliers` (minimum norm if non-negative, else NNLS).
+    """Find the non-negative ``lam`` that best satisfies ``grad + normals^T lam = 0``.
+
+    The rule of :func:`serpentail.statics.kkt.multipliers` (minimum norm if non-negative,
+    else NNLS).
 
     Returns ``(lam, rule)`` with ``rule`` one of :data:`RULE_UNIQUE`,
     :data:`RULE_MINIMUM_NORM`, :data:`RULE_NNLS`.
@@ -350,8 +372,11 @@ def multipliers_kernel(grad, normals):
 
 @njit(cache=True)
 def reduced_hessian_margin_kernel(hess, normals):
-    """Smallest eigenvalue of ``hess`` on the null space of ``normals`` and its direction
-    (:func:`serpentail.statics.kkt.reduced_hessian_margin`); ``inf`` when that space is {0}."""
+    """Return the smallest eigenvalue of ``hess`` on the null space of ``normals``.
+
+    With its direction (:func:`serpentail.statics.kkt.reduced_hessian_margin`); ``inf``
+    when that space is {0}.
+    """
     n = hess.shape[0]
     z = null_space_kernel(normals, n)
     if z.shape[1] == 0:

@@ -3,7 +3,9 @@
 The same construction as :mod:`serpentail.model.loads` (Eqs. 10-28), written as loops without
 temporary arrays: world-frame forces on every body (gravity at the COMs, the springs at
 their Table 1 anchors, the cables at the holes), their moments about the base origin, and
-the suffix sums from the tip to the base.  It does not use the energy derivatives of
+the suffix sums from the tip to the base.  The spring anchors are the design's
+(:attr:`serpentail.TailDesign.arrays`, through :class:`.params.KernelParams`), the same
+arrays the energy view's spring coefficients come from.  It does not use the energy derivatives of
 :mod:`serpentail.kernels.energy` (only its frames), so the two kernels check each other
 through the virtual-work identity ``moments = -(dV/dq + J^T T)``.
 """
@@ -14,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from .energy import frames_kernel
+from .results import ForceView, Loads
 
 __all__ = ["loads_kernel"]
 
@@ -30,68 +33,40 @@ def _add(acc_f, acc_m, row, p0, p1, p2, f0, f1, f2):
 
 
 @njit(cache=True)
-def _spring(acc_f, acc_m, parent, child, rp, pp, x0, x1, x2, rc, pc, y0, y1, y2, k, f_pre, rest):
-    """One spring from ``pp + rp @ x`` (row ``parent``) to ``pc + rc @ y`` (row ``child``)."""
-    a0 = pp[0] + rp[0, 0] * x0 + rp[0, 1] * x1 + rp[0, 2] * x2
-    a1 = pp[1] + rp[1, 0] * x0 + rp[1, 1] * x1 + rp[1, 2] * x2
-    a2 = pp[2] + rp[2, 0] * x0 + rp[2, 1] * x1 + rp[2, 2] * x2
-    b0 = pc[0] + rc[0, 0] * y0 + rc[0, 1] * y1 + rc[0, 2] * y2
-    b1 = pc[1] + rc[1, 0] * y0 + rc[1, 1] * y1 + rc[1, 2] * y2
-    b2 = pc[2] + rc[2, 0] * y0 + rc[2, 1] * y1 + rc[2, 2] * y2
+def _spring(acc_f, acc_m, parent, o, r_parent, r_child, h, sp, params, k, f_pre):
+    """Add spring ``sp`` of joint type ``h`` (0 beta, 1 gamma) of one joint.
+
+    Its ends are ``o + r_parent @ u`` (on row ``parent``) and ``o + r_child @ v`` (on row
+    ``parent + 1``), with ``o`` the joint center it spans and ``u``, ``v`` its anchors
+    about it (``params.spring_parent_anchor_m[h, sp]``, ``spring_child_anchor_m[h, sp]``).
+    """
+    us, vs = params.spring_parent_anchor_m, params.spring_child_anchor_m
+    u0, u1, u2 = us[h, sp, 0], us[h, sp, 1], us[h, sp, 2]
+    v0, v1, v2 = vs[h, sp, 0], vs[h, sp, 1], vs[h, sp, 2]
+    a0 = o[0] + r_parent[0, 0] * u0 + r_parent[0, 1] * u1 + r_parent[0, 2] * u2
+    a1 = o[1] + r_parent[1, 0] * u0 + r_parent[1, 1] * u1 + r_parent[1, 2] * u2
+    a2 = o[2] + r_parent[2, 0] * u0 + r_parent[2, 1] * u1 + r_parent[2, 2] * u2
+    b0 = o[0] + r_child[0, 0] * v0 + r_child[0, 1] * v1 + r_child[0, 2] * v2
+    b1 = o[1] + r_child[1, 0] * v0 + r_child[1, 1] * v1 + r_child[1, 2] * v2
+    b2 = o[2] + r_child[2, 0] * v0 + r_child[2, 1] * v1 + r_child[2, 2] * v2
     d0, d1, d2 = b0 - a0, b1 - a1, b2 - a2
     length = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-    s = (k * (length - rest) + f_pre) / length  # tension over length: f u = s d
+    s = (k * (length - params.spring_rest_length_m) + f_pre) / length  # f u = s d
     _add(acc_f, acc_m, parent, a0, a1, a2, s * d0, s * d1, s * d2)
-    _add(acc_f, acc_m, child, b0, b1, b2, -s * d0, -s * d1, -s * d2)
+    _add(acc_f, acc_m, parent + 1, b0, b1, b2, -s * d0, -s * d1, -s * d2)
 
 
 @njit(cache=True)
-def loads_kernel(q, tensions, params):
-    """Internal joint moments, mount wrench, COM and tip pose at one configuration.
+def _gravity_loads(acc_f, acc_m, fr, params):
+    """Add gravity, Eqs. (16)-(17): along -x at each COM.
 
-    Parameters
-    ----------
-    q : ndarray (2N,)
-        Joint angles [rad], chain order.
-    tensions : ndarray (C,)
-        Cable tensions [N].
-    params : KernelParams
-
-    Returns
-    -------
-    moments : ndarray (2N,)
-        Axis component of the internal moment at every joint (Eq. 10) [N m], as
-        :func:`serpentail.model.loads.joint_moments`.
-    mount_force_N, mount_moment_Nm : ndarray (3,)
-        Total load of the tail on its mount, about the base origin (through the first
-        joint, the first springs and the cable eyelets).
-    joint1_force_N, joint1_moment_Nm : ndarray (3,)
-        The part carried by the first universal joint (:func:`serpentail.base_wrench`).
-    com_m : ndarray (3,)
-        Center of mass of the tail [m] (the origin if it is massless).
-    tip_position_m : ndarray (3,)
-    tip_rotation : ndarray (3, 3)
-        Center and orientation of the last disk.
+    Returns the total mass [kg] and the mass-weighted COM sum [kg m] (three numbers).
     """
-    a, b = params.disk_to_joint_m, params.joint_to_disk_m
-    hole, mask = params.hole_m, params.cable_mask
-    k_sub, f0_sub, rest = params.stiffness_N_per_m, params.preload_N, params.spring_rest_length_m
     masses, com_off, g = params.body_mass_kg, params.disk_com_offset_m, params.gravity_m_s2
-    r_sp = params.spring_radius_m
-    dj, dd = params.spring_joint_offset_m, params.spring_disk_offset_m
-    n_j = q.shape[0]
-    n = n_j // 2
-    n_cables = hole.shape[0]
-    r_jnt, r_dsk, p_jnt, p_dsk = frames_kernel(q, a, b)
-
-    # net force and moment about the base origin: row 0 the mount, row k + 1 body k
-    acc_f = np.zeros((n_j + 1, 3))
-    acc_m = np.zeros((n_j + 1, 3))
-
-    # gravity, Eqs. (16)-(17): along -x at each COM
+    p_jnt, p_dsk, r_dsk = fr.joint_center_m, fr.disk_center_m, fr.disk2base
     total_mass = 0.0
     cm0 = cm1 = cm2 = 0.0
-    for k in range(n_j):
+    for k in range(masses.shape[0]):
         i = k // 2
         if k % 2 == 0:
             c0, c1, c2 = p_jnt[i, 0], p_jnt[i, 1], p_jnt[i, 2]
@@ -106,36 +81,42 @@ def loads_kernel(q, tensions, params):
         cm1 += m * c1
         cm2 += m * c2
         _add(acc_f, acc_m, k + 1, c0, c1, c2, -g * m, 0.0, 0.0)
+    return total_mass, cm0, cm1, cm2
 
-    # springs, Eqs. (18)-(24), anchors of Table 1: tension pulls each anchor to the other
+
+@njit(cache=True)
+def _spring_loads(acc_f, acc_m, fr, params):
+    """Add the springs, Eqs. (18)-(24): the tension pulls each anchor toward the other.
+
+    Beta springs of subsegment ``i`` join disk ``i-1`` (the mount if ``i = 0``) to joint
+    center ``i``, gamma springs joint center ``i`` to disk ``i``.
+    """
+    k_sub, f0_sub = params.stiffness_N_per_m, params.preload_N
     eye = np.eye(3)
-    origin = np.zeros(3)
-    for i in range(n):
+    for i in range(k_sub.shape[0]):
         k, f_pre = k_sub[i], f0_sub[i]
-        rp = eye if i == 0 else r_dsk[i - 1]
-        pp = origin if i == 0 else p_dsk[i - 1]
-        rj, pj, rd, pd = r_jnt[i], p_jnt[i], r_dsk[i], p_dsk[i]
+        r_prev = eye if i == 0 else fr.disk2base[i - 1]
+        o, rj, rd = fr.joint_center_m[i], fr.joint2base[i], fr.disk2base[i]
         for sp in range(2):
-            x = r_sp if sp == 0 else -r_sp
-            # beta: disk i-1 (the mount if i = 0) -> joint center i, in the x-z plane
-            _spring(
-                acc_f, acc_m, 2 * i, 2 * i + 1,
-                rp, pp, x, 0.0, dd, rj, pj, x, 0.0, -dj, k, f_pre, rest,
-            )  # fmt: skip
-            # gamma: joint center i -> disk i, in the y-z plane (mirror reading of the tip)
-            _spring(
-                acc_f, acc_m, 2 * i + 1, 2 * i + 2,
-                rj, pj, 0.0, x, dj, rd, pd, 0.0, x, -dd, k, f_pre, rest,
-            )  # fmt: skip
+            _spring(acc_f, acc_m, 2 * i, o, r_prev, rj, 0, sp, params, k, f_pre)
+            _spring(acc_f, acc_m, 2 * i + 1, o, rj, rd, 1, sp, params, k, f_pre)
 
-    # cables, Eqs. (25)-(26): frictionless holes, straight pieces from the base eyelet
-    # (rho_c in the base plate) through disks 1 .. end_c
-    for c in range(n_cables):
+
+@njit(cache=True)
+def _cable_loads(acc_f, acc_m, fr, tensions, params):
+    """Add the cables, Eqs. (25)-(26).
+
+    Frictionless holes, straight pieces from the base eyelet (rho_c in the base plate)
+    through disks 1 .. end_c.
+    """
+    hole, mask = params.hole_m, params.cable_mask
+    p_dsk, r_dsk = fr.disk_center_m, fr.disk2base
+    for c in range(hole.shape[0]):
         t = tensions[c]
         if t == 0.0:
             continue
         end = 0
-        for i in range(n):
+        for i in range(mask.shape[1]):
             if mask[c, i] != 0.0:
                 end = i + 1
         h0, h1, h2 = hole[c, 0], hole[c, 1], hole[c, 2]
@@ -152,7 +133,17 @@ def loads_kernel(q, tensions, params):
             _add(acc_f, acc_m, 2 * i + 2, y0, y1, y2, -s * d0, -s * d1, -s * d2)
             x0, x1, x2 = y0, y1, y2
 
-    # tip-to-base suffix sums; moment about joint center o_m: M_O - o_m x F (Eqs. 11-15)
+
+@njit(cache=True)
+def _joint_moments(acc_f, acc_m, fr, joint1_force, joint1_moment):
+    """Sum the loads from the tip to the base (Eqs. 11-15).
+
+    The moment about joint center o_m is ``M_O - o_m x F``.  Returns the axis moments
+    ``(2N,)`` [N m] and writes the load carried by the first joint into ``joint1_force``
+    and ``joint1_moment``.
+    """
+    r_jnt, p_jnt = fr.joint2base, fr.joint_center_m
+    n_j = acc_f.shape[0] - 1
     moments = np.empty(n_j)
     f0 = f1 = f2 = 0.0
     m0 = m1 = m2 = 0.0
@@ -170,33 +161,52 @@ def loads_kernel(q, tensions, params):
         j1 = m1 - (o2 * f0 - o0 * f2)
         j2 = m2 - (o0 * f1 - o1 * f0)
         moments[k] = r_jnt[i, 0, col] * j0 + r_jnt[i, 1, col] * j1 + r_jnt[i, 2, col] * j2
-
-    joint1_force = np.empty(3)
-    joint1_moment = np.empty(3)
-    mount_force = np.empty(3)
-    mount_moment = np.empty(3)
     joint1_force[0], joint1_force[1], joint1_force[2] = f0, f1, f2
     joint1_moment[0], joint1_moment[1], joint1_moment[2] = m0, m1, m2
+    return moments
+
+
+@njit(cache=True)
+def loads_kernel(q, tensions, params):
+    """Compute the joint moments, mount wrench, COM and tip pose at one configuration.
+
+    Parameters
+    ----------
+    q : ndarray (2N,)
+        Joint angles [rad], chain order.
+    tensions : ndarray (C,)
+        Cable tensions [N].
+    params : KernelParams
+
+    Returns
+    -------
+    ForceView
+        The joint moments and the :class:`.results.Loads` (mount wrench, first-joint
+        wrench, COM, tip pose).
+    """
+    n_j = q.shape[0]
+    n = n_j // 2
+    fr = frames_kernel(q, params.disk_to_joint_m, params.joint_to_disk_m)
+    # net force and moment about the base origin: row 0 the mount, row k + 1 body k
+    acc_f = np.zeros((n_j + 1, 3))
+    acc_m = np.zeros((n_j + 1, 3))
+    total_mass, cm0, cm1, cm2 = _gravity_loads(acc_f, acc_m, fr, params)
+    _spring_loads(acc_f, acc_m, fr, params)
+    _cable_loads(acc_f, acc_m, fr, tensions, params)
+    joint1_force = np.empty(3)
+    joint1_moment = np.empty(3)
+    moments = _joint_moments(acc_f, acc_m, fr, joint1_force, joint1_moment)
+    mount_force = np.empty(3)
+    mount_moment = np.empty(3)
     for r in range(3):
         mount_force[r] = joint1_force[r] + acc_f[0, r]
         mount_moment[r] = joint1_moment[r] + acc_m[0, r]
-
     com = np.zeros(3)
     if total_mass > 0.0:
         com[0], com[1], com[2] = cm0 / total_mass, cm1 / total_mass, cm2 / total_mass
-    tip_position = np.empty(3)
-    tip_rotation = np.empty((3, 3))
-    for r in range(3):
-        tip_position[r] = p_dsk[n - 1, r]
-        for c in range(3):
-            tip_rotation[r, c] = r_dsk[n - 1, r, c]
-    return (
-        moments,
-        mount_force,
-        mount_moment,
-        joint1_force,
-        joint1_moment,
-        com,
-        tip_position,
-        tip_rotation,
+    tip_position = fr.disk_center_m[n - 1].copy()
+    tip_rotation = fr.disk2base[n - 1].copy()
+    loads = Loads(
+        mount_force, mount_moment, joint1_force, joint1_moment, com, tip_position, tip_rotation
     )
+    return ForceView(moments, loads)

@@ -33,6 +33,7 @@ from .linalg import (
     null_space_kernel,
     solve_kernel,
 )
+from .results import ActiveSetGuess, ActiveSetResult, NewtonResult
 
 __all__ = [
     "newton_kernel",
@@ -58,12 +59,14 @@ NEWTON_CONVERGED, NEWTON_FAILED, NEWTON_HIT = 0, 1, 2
 
 @njit(cache=True)
 def _inertia_shift(hl, z):
-    """Diagonal shift that makes ``hl`` positive definite on the span of ``z`` (a null
-    space basis of the active normals): zero near a stable equilibrium, so Newton keeps
-    its quadratic convergence there; elsewhere the shifted step is a descent step, which
-    keeps the iteration from climbing towards saddles and maxima (the idea of IPOPT's
-    inertia correction).  ``z`` may lag the iterate by a few steps: the shift only
-    chooses the step, the final check of every result is exact."""
+    """Return the diagonal shift that makes ``hl`` positive definite on the span of ``z``.
+
+    ``z`` is a null space basis of the active normals.  The shift is zero near a stable
+    equilibrium, so Newton keeps its quadratic convergence there; elsewhere the shifted
+    step is a descent step, which keeps the iteration from climbing towards saddles and
+    maxima (the idea of IPOPT's inertia correction).  ``z`` may lag the iterate by a few
+    steps: the shift only chooses the step, the final check of every result is exact.
+    """
     if hl.shape[0] == 0 or z.shape[1] == 0:
         return 0.0
     reduced = z.T @ hl @ z
@@ -79,11 +82,13 @@ def _inertia_shift(hl, z):
 
 @njit(cache=True)
 def _augmented_is_positive_definite(hl, jaf):
-    """A sufficient test that ``hl`` is positive definite on the null space of ``jaf``:
-    ``hl + sigma jaf^T jaf`` has a Cholesky factor (then ``z^T hl z > 0`` for every ``z``
-    with ``jaf z = 0``; Finsler's lemma gives the converse for ``sigma`` large enough).
-    One Cholesky factorization instead of a null-space basis and a projected matrix; a
-    False answer only means that the exact test decides."""
+    """Test (sufficient) that ``hl`` is positive definite on the null space of ``jaf``.
+
+    The test: ``hl + sigma jaf^T jaf`` has a Cholesky factor (then ``z^T hl z > 0`` for
+    every ``z`` with ``jaf z = 0``; Finsler's lemma gives the converse for ``sigma`` large
+    enough).  One Cholesky factorization instead of a null-space basis and a projected
+    matrix; a False answer only means that the exact test decides.
+    """
     nf, na = hl.shape[0], jaf.shape[0]
     if nf == 0:
         return True
@@ -138,21 +143,50 @@ def _absmax(v):
 
 
 @njit(cache=True)
+def _ratio_test(q, free_idx, dq, lim):
+    """Find the longest step along ``dq`` that keeps every free joint within its range.
+
+    Returns the index into ``free_idx`` of the first joint to reach its stop (-1 if none)
+    and the step fraction at which it does (``inf`` if none).
+    """
+    j_hit, room_min = -1, np.inf
+    for f in range(free_idx.shape[0]):
+        x = q[free_idx[f]]
+        if dq[f] > 0:
+            room = (lim - x) / dq[f]
+        elif dq[f] < 0:
+            room = (-lim - x) / dq[f]
+        else:
+            room = np.inf
+        if room < room_min:
+            room_min, j_hit = room, f
+    return j_hit, room_min
+
+
+@njit(cache=True)
 def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_iter):
-    """Newton on the KKT equations for a fixed active set.
+    """Run Newton on the KKT equations for a fixed active set.
+
+    Parameters
+    ----------
+    q_in : ndarray (2N,)
+        Start [rad]; joints on a stop are moved onto it, the others into the range.
+    active : ndarray (C,) of bool
+        Cables held at their commanded length.
+    stop_sign : ndarray (2N,) of int64
+        +1 / -1 for joints held on their upper / lower stop, else 0.
+    lcmd : ndarray (C,)
+        Commanded lengths [m].
+    params : KernelParams
+    tol_eq, tol_len : float
+        Equilibrium [N m] and length [m] tolerances; the iteration stops at 5 % of them.
+    max_iter : int
 
     Returns
     -------
-    q : ndarray (2N,)
-    t_active : ndarray (n_active,)
-        Tensions of the active cables [N].
-    nit : int
-    status : int
-        0 converged, 1 failed, 2 a step reached the stop of free joint ``joint`` (``q`` is
-        then on that stop).
-    joint : int
+    NewtonResult
     """
-    lim = params[13]
+    lim = params.joint_limit_rad
     n_j = q_in.shape[0]
     q = q_in.copy()
     free_idx = np.flatnonzero(stop_sign == 0)
@@ -163,25 +197,25 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
             q[j] = stop_sign[j] * lim
         else:
             q[j] = min(max(q[j], -lim), lim)
-    energy, grad, hess, lengths, jac, blocks = evaluate_kernel(q, params, 2)
-    jaf = _free_jacobian(jac, free_idx, act_idx)
+    ev = evaluate_kernel(q, params, 2)
+    jaf = _free_jacobian(ev.jac, free_idx, act_idx)
     t_a = np.zeros(na)
     if na > 0:
         rhs = np.empty(nf)
         for f in range(nf):
-            rhs[f] = -grad[free_idx[f]]
+            rhs[f] = -ev.grad[free_idx[f]]
         if nf > 0:  # least-squares tensions: (J J^T) t = -J g
             t_a = solve_kernel(jaf @ jaf.T, jaf @ rhs)
-    r1, r2 = _residual(grad, jac, lengths, lcmd, free_idx, act_idx, t_a)
+    r1, r2 = _residual(ev.grad, ev.jac, ev.lengths_m, lcmd, free_idx, act_idx, t_a)
     t_full = np.zeros(lcmd.shape[0])
     kkt = np.zeros((nf + na, nf + na))
     for it in range(1, max_iter + 1):
         if _absmax(r1) <= 0.05 * tol_eq and _absmax(r2) <= 0.05 * tol_len:
-            return q, t_a, it - 1, NEWTON_CONVERGED, -1
+            return NewtonResult(q, t_a, it - 1, NEWTON_CONVERGED, -1)
         t_full[:] = 0.0
         for c in range(na):
             t_full[act_idx[c]] = t_a[c]
-        hl_all = lagrangian_hessian_kernel(hess, blocks, t_full)
+        hl_all = lagrangian_hessian_kernel(ev.hess, ev.cable_hess_blocks, t_full)
         hl = np.empty((nf, nf))
         for f in range(nf):
             for g in range(nf):
@@ -208,18 +242,7 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
         dt = step[nf:]
         big = _absmax(dq)
         scale = 1.0 if big <= MAX_NEWTON_STEP_RAD else MAX_NEWTON_STEP_RAD / big
-        # ratio test: the longest step that keeps every free joint within its range
-        j_hit, room_min = -1, np.inf
-        for f in range(nf):
-            x = q[free_idx[f]]
-            if dq[f] > 0:
-                room = (lim - x) / dq[f]
-            elif dq[f] < 0:
-                room = (-lim - x) / dq[f]
-            else:
-                room = np.inf
-            if room < room_min:
-                room_min, j_hit = room, f
+        j_hit, room_min = _ratio_test(q, free_idx, dq, lim)
         if j_hit >= 0 and room_min < scale:
             for f in range(nf):
                 q[free_idx[f]] += room_min * dq[f]
@@ -227,10 +250,10 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
             q[joint] = lim if dq[j_hit] > 0 else -lim
             for f in range(nf):
                 q[free_idx[f]] = min(max(q[free_idx[f]], -lim), lim)
-            return q, t_a + room_min * dt, it, NEWTON_HIT, joint
+            return NewtonResult(q, t_a + room_min * dt, it, NEWTON_HIT, joint)
         penalty = 1.0 + 2.0 * _absmax(t_a)
         if shift > 0:
-            merit0 = energy + penalty * np.sum(np.abs(r2))
+            merit0 = ev.energy_J + penalty * np.sum(np.abs(r2))
         else:
             merit0 = np.sum(r1**2) + np.sum((KAPPA_N * r2) ** 2)
         q_try = q.copy()
@@ -239,28 +262,30 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
                 q_try[j] = q[j]
             for f in range(nf):
                 q_try[free_idx[f]] += scale * dq[f]
-            e_t, g_t, h_t, l_t, j_t, b_t = evaluate_kernel(q_try, params, 2)
+            ev_t = evaluate_kernel(q_try, params, 2)
             t_try = t_a + scale * dt
-            r1_t, r2_t = _residual(g_t, j_t, l_t, lcmd, free_idx, act_idx, t_try)
+            r1_t, r2_t = _residual(
+                ev_t.grad, ev_t.jac, ev_t.lengths_m, lcmd, free_idx, act_idx, t_try
+            )
             if shift > 0:
-                merit = e_t + penalty * np.sum(np.abs(r2_t))
+                merit = ev_t.energy_J + penalty * np.sum(np.abs(r2_t))
             else:
                 merit = np.sum(r1_t**2) + np.sum((KAPPA_N * r2_t) ** 2)
             if merit < merit0 or scale < 1e-6:
                 break
             scale *= 0.5
         q = q_try.copy()
-        energy, grad, hess, lengths, jac, blocks = e_t, g_t, h_t, l_t, j_t, b_t
-        jaf = _free_jacobian(jac, free_idx, act_idx)
+        ev = ev_t
+        jaf = _free_jacobian(ev.jac, free_idx, act_idx)
         t_a, r1, r2 = t_try, r1_t, r2_t
-    return q, t_a, max_iter, NEWTON_FAILED, -1
+    return NewtonResult(q, t_a, max_iter, NEWTON_FAILED, -1)
 
 
 @njit(cache=True)
 def active_set_kernel(
     q, active_in, stop_in, lcmd, params, tol_eq, tol_len, tol_mult, tol_limit, max_changes
 ):
-    """Primal-dual active-set loop around :func:`newton_kernel`.
+    """Run the primal-dual active-set loop around :func:`newton_kernel`.
 
     Parameters
     ----------
@@ -280,32 +305,24 @@ def active_set_kernel(
 
     Returns
     -------
-    q : ndarray (2N,)
-    active : ndarray (C,) of bool
-    stop_sign : ndarray (2N,) of int64
-    ok : bool
-        Whether a point meeting every complementarity condition was found.
-    nit : int
-        Newton iterations spent.
+    ActiveSetResult
     """
     active = active_in.copy()
     stop_sign = stop_in.copy()
-    lim = params[13]
+    lim = params.joint_limit_rad
     n_c, n_j = lcmd.shape[0], q.shape[0]
     nit = 0
     n_changes = 0
     seen = np.zeros((max_changes + 2, n_c + n_j), dtype=np.int64)
     n_seen = 0
     while n_changes <= max_changes:
-        q_new, t_a, it, status, joint = newton_kernel(
-            q, active, stop_sign, lcmd, params, tol_eq, tol_len, 60
-        )
-        nit += it
-        if status == NEWTON_FAILED:
-            return q_new, active, stop_sign, False, nit
-        q = q_new
-        if status == NEWTON_HIT:
-            stop_sign[joint] = 1 if q[joint] > 0 else -1
+        nr = newton_kernel(q, active, stop_sign, lcmd, params, tol_eq, tol_len, 60)
+        nit += nr.nit
+        if nr.status == NEWTON_FAILED:
+            return ActiveSetResult(nr.q, active, stop_sign, False, nit)
+        q = nr.q
+        if nr.status == NEWTON_HIT:
+            stop_sign[nr.joint] = 1 if q[nr.joint] > 0 else -1
             n_changes += 1
             continue
         key = np.empty(n_c + n_j, dtype=np.int64)
@@ -315,12 +332,13 @@ def active_set_kernel(
             key[n_c + j] = stop_sign[j]
         for s in range(n_seen):
             if np.all(seen[s] == key):
-                return q, active, stop_sign, False, nit  # cycling
+                return ActiveSetResult(q, active, stop_sign, False, nit)  # cycling
         if n_seen < seen.shape[0]:
             seen[n_seen] = key
             n_seen += 1
-        energy, grad, hess, lengths, jac, blocks = evaluate_kernel(q, params, 1)
-        normals = constraint_normals_kernel(jac, active, stop_sign)
+        ev = evaluate_kernel(q, params, 1)
+        grad, lengths = ev.grad, ev.lengths_m
+        normals = constraint_normals_kernel(ev.jac, active, stop_sign)
         n_a = int(np.sum(active))
         stops = np.flatnonzero(stop_sign)
         if normals.shape[0] > 0:
@@ -345,18 +363,26 @@ def active_set_kernel(
             n_changes += 1
             continue
         if _absmax(q) > lim + tol_limit:
-            return q, active, stop_sign, False, nit
-        return q, active, stop_sign, True, nit
-    return q, active, stop_sign, False, nit
+            return ActiveSetResult(q, active, stop_sign, False, nit)
+        return ActiveSetResult(q, active, stop_sign, True, nit)
+    return ActiveSetResult(q, active, stop_sign, False, nit)
 
 
 @njit(cache=True)
 def guess_active_set_kernel(q, lcmd, params, length_tol, limit_tol, prune):
-    """Active set read off a point: cables within ``length_tol`` of their command and
-    joints within ``limit_tol`` of a stop; with ``prune``, only those of them that carry
-    load in the non-negative least-squares balance of the gradient."""
-    lim = params[13]
-    energy, grad, hess, lengths, jac, blocks = evaluate_kernel(q, params, 1)
+    """Read an active set off a point.
+
+    Cables within ``length_tol`` [m] of their command and joints within ``limit_tol``
+    [rad] of a stop; with ``prune``, only those of them that carry load in the
+    non-negative least-squares balance of the gradient.
+
+    Returns
+    -------
+    ActiveSetGuess
+    """
+    lim = params.joint_limit_rad
+    ev = evaluate_kernel(q, params, 1)
+    grad, lengths = ev.grad, ev.lengths_m
     n_c, n_j = lcmd.shape[0], q.shape[0]
     active = np.zeros(n_c, dtype=np.bool_)
     stop_sign = np.zeros(n_j, dtype=np.int64)
@@ -366,7 +392,7 @@ def guess_active_set_kernel(q, lcmd, params, length_tol, limit_tol, prune):
         if abs(q[j]) >= lim - limit_tol:
             stop_sign[j] = 1 if q[j] > 0 else -1
     if prune:
-        normals = constraint_normals_kernel(jac, active, stop_sign)
+        normals = constraint_normals_kernel(ev.jac, active, stop_sign)
         if normals.shape[0] > 0:
             lam = nnls_kernel(np.ascontiguousarray(normals.T), -grad, 50 * normals.shape[0])
             act_idx = np.flatnonzero(active)
@@ -377,4 +403,4 @@ def guess_active_set_kernel(q, lcmd, params, length_tol, limit_tol, prune):
             for k in range(stops.shape[0]):
                 if lam[act_idx.shape[0] + k] <= 0:
                     stop_sign[stops[k]] = 0
-    return active, stop_sign
+    return ActiveSetGuess(active, stop_sign)

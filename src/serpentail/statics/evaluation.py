@@ -57,7 +57,6 @@ def evaluate(design: TailDesign, q: np.ndarray, order: int = 2) -> Evaluation:
     q = np.ascontiguousarray(q, dtype=float)
     if q.shape != (design.n_joints,):
         raise ValueError(f"q must have {design.n_joints} joint angles, got shape {q.shape}")
-    energy, grad, hess, lengths, jac, blocks = evaluate_kernel(q, kernel_params(design), order)
-    if order < 2:
-        hess = blocks = None
-    return Evaluation(float(energy), grad, hess, lengths, jac, blocks)
+    ev = evaluate_kernel(q, kernel_params(design), order)
+    hess, blocks = (ev.hess, ev.cable_hess_blocks) if order >= 2 else (None, None)
+    return Evaluation(float(ev.energy_J), ev.grad, hess, ev.lengths_m, ev.jac, blocks)

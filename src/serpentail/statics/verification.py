@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..design.tail import TailDesign
-from ..kernels import kernel_params
+from ..kernels import Loads, kernel_params
 from ..kernels.check import check_kernel
 from .equilibrium import Residuals, StaticEquilibrium, Tolerances
 from .evaluation import Evaluation
@@ -46,7 +46,7 @@ def verify(
     q : ndarray (2N,)
         Candidate joint angles [rad].
     ev : Evaluation
-        :func:`serpentail.model.potential.evaluate` at ``q`` (``order=2``).
+        :func:`serpentail.statics.evaluation.evaluate` at ``q`` (``order=2``).
     tensions_N : ndarray (C,)
         Cable tensions [N] (0 for slack cables).
     taut : ndarray (C,) of bool
@@ -80,7 +80,7 @@ def verify(
     lengths = ev.lengths_m
     # one compiled call: the force recursion (independent of ev's energy derivatives),
     # complementarity, the joint range, and the reduced-Hessian stability test
-    res, margin, direction, loads = check_kernel(
+    chk = check_kernel(
         q,
         np.ascontiguousarray(lcmd, dtype=float),
         tensions_N,
@@ -104,16 +104,16 @@ def verify(
         taut,
         stop_sign,
         stop_reactions_Nm,
-        res,
-        margin,
-        loads,
+        chk.residuals,
+        chk.margin,
+        chk.loads,
         tol,
         nit=nit,
         note=note,
         tension_rule=tension_rule,
         method=method,
     )
-    return result, direction
+    return result, chk.direction
 
 
 def equilibrium_from_check(
@@ -128,7 +128,7 @@ def equilibrium_from_check(
     stop_reactions_Nm: np.ndarray,
     residuals: np.ndarray,
     margin: float,
-    loads: tuple,
+    loads: Loads,
     tol: Tolerances,
     *,
     nit: int,
@@ -136,9 +136,40 @@ def equilibrium_from_check(
     tension_rule: str = "unique",
     method: str = "exact",
 ) -> StaticEquilibrium:
-    """The result for the outputs of :func:`serpentail.kernels.check.check_kernel`: the
-    verdict (``success`` exactly when no residual exceeds ``tol``) and every field."""
-    f_base, m_base, f_j1, m_j1, com, tip_p, tip_r = loads
+    """Build the result from the outputs of :func:`serpentail.kernels.check.check_kernel`.
+
+    The verdict (``success`` exactly when no residual exceeds ``tol``) and every field.
+
+    Parameters
+    ----------
+    design : TailDesign
+    lcmd : ndarray (C,)
+        Commanded cable lengths [m].
+    q : ndarray (2N,)
+        Joint angles [rad].
+    lengths_m : ndarray (C,)
+        Cable lengths at ``q`` [m].
+    energy_J : float
+        Potential at ``q`` [J].
+    tensions_N : ndarray (C,)
+    taut : ndarray (C,) of bool
+    stop_sign : ndarray (2N,) of int
+    stop_reactions_Nm : ndarray (2N,)
+    residuals : ndarray (6,)
+        :attr:`serpentail.kernels.results.CheckResult.residuals`.
+    margin : float
+        Stability margin [N m/rad^2].
+    loads : Loads
+        :class:`serpentail.kernels.results.Loads` at ``q`` (fields of shape (3,) and
+        (3, 3)).
+    tol : Tolerances
+    nit, note, tension_rule, method
+        As :func:`verify`.
+
+    Returns
+    -------
+    StaticEquilibrium
+    """
     margin = float(margin)
     checked = Residuals(*np.asarray(residuals, dtype=float).tolist())
     failures = checked.failures(tol)
@@ -155,13 +186,13 @@ def equilibrium_from_check(
         stability_margin=margin,
         stable=bool(margin > tol.stability),
         residuals=checked,
-        base_force_N=f_base,
-        base_moment_Nm=m_base,
-        joint1_force_N=f_j1,
-        joint1_moment_Nm=m_j1,
-        com_m=com,
-        tip_position_m=tip_p,
-        tip_rotation=tip_r,
+        base_force_N=loads.base_force_N,
+        base_moment_Nm=loads.base_moment_Nm,
+        joint1_force_N=loads.joint1_force_N,
+        joint1_moment_Nm=loads.joint1_moment_Nm,
+        com_m=loads.com_m,
+        tip_position_m=loads.tip_position_m,
+        tip_rotation=loads.tip_rotation,
         nit=nit,
         success=not failures,
         message="; ".join(failures) if failures else note,
