@@ -76,7 +76,7 @@ def test_single_beta_bend_rotates_downstream_about_joint_center(paper, k, theta_
         np.testing.assert_allclose(pose.disk_center_m[i], exp_dsk, atol=1e-15)
         np.testing.assert_allclose(pose.disk2base[i], exp_rot, atol=1e-15)
         np.testing.assert_allclose(pose.joint2base[i], exp_rot, atol=1e-15)
-    # positive beta bends toward +x (docs/model.md, "Frames": positive beta bends the tail toward +x)
+    # positive beta bends the tail toward +x (docs/model.md, "Frames")
     assert np.sign(pose.tip_position_m[0]) == np.sign(th)
     assert pose.tip_position_m[1] == pytest.approx(0.0, abs=1e-15)
 

@@ -60,6 +60,7 @@ __all__ = ["Tolerances", "Residuals", "StaticEquilibrium", "solve_statics", "req
 #: Size of the step off a saddle, along the negative-curvature direction [rad].
 SADDLE_STEP_RAD = 0.05
 
+
 def solve_statics(
     design: TailDesign,
     lengths_m,
