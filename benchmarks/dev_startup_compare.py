@@ -72,9 +72,8 @@ def main() -> int:
                 times["old"].append(run_once(old, argv))
                 times["new"].append(run_once(new, argv))
             rows.append((label, target, statistics.median(times["old"]), times["new"]))
-    print(
-        f"start-up, median of {args.runs} fresh processes, interleaved, load {os.getloadavg()[0]:.2f}"
-    )
+    load = os.getloadavg()[0]
+    print(f"start-up, median of {args.runs} fresh processes, interleaved, load {load:.2f}")
     print(f"| command | target | {args.revision} | {head} (this checkout) |")
     print("|---|---:|---:|---:|")
     for label, target, old_s, new_times in rows:
