@@ -30,7 +30,6 @@ internal but stable API of the statics layer (the tests use them).
 
 from __future__ import annotations
 
-import dataclasses
 import enum
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -138,7 +137,9 @@ def _polish(design, lcmd, q, tol, nit: int, reason: str) -> Outcome:
     for active, stop_sign in active_set_guesses(design, lcmd, q):
         cand = solve_active_set(design, lcmd, q, active, stop_sign, tol)
         if cand is not None:
-            return Outcome.converged(dataclasses.replace(cand, nit=cand.nit + nit))
+            return Outcome.converged(
+                Candidate(cand.q, cand.active, cand.stop_sign, cand.nit + nit, cand.note)
+            )
     return Outcome.failed(reason, q=q, nit=nit)
 
 
@@ -209,8 +210,9 @@ DESCENT_PHASES: tuple[Phase, ...] = PHASES[2:]
 
 def _found(phase: Phase, outcome: Outcome, nit_before: int) -> Outcome:
     """Name the converged ``outcome`` of ``phase``; count ``nit_before`` iterations too."""
-    cand = dataclasses.replace(
-        outcome.candidate, nit=nit_before + outcome.nit, note=f"converged ({phase.name})"
+    c = outcome.candidate  # built field by field: dataclasses.replace costs ~8 us a solve
+    cand = Candidate(
+        c.q, c.active, c.stop_sign, nit_before + outcome.nit, f"converged ({phase.name})"
     )
     return Outcome.converged(cand)
 
