@@ -7,6 +7,7 @@ Both the API (:func:`serpentail.sweep`, :mod:`serpentail.studies`) and the comma
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 from pathlib import Path
@@ -288,3 +289,27 @@ def test_cli_bad_design_file(tmp_path, capsys):
     assert main(["sweep", "parallel", "--design", str(bad)]) == 2
     err = capsys.readouterr().err.strip()
     assert str(bad) in err and "TOML" in err and len(err.splitlines()) == 1
+
+
+def test_arrays_are_stacked_once_and_read_only(parallel):
+    """Reading a column per row must not re-stack it (output linear in the steps)."""
+    for name in ("q", "beta_deg", "gamma_deg", "tensions_N", "success", "stable", "planar"):
+        first = getattr(parallel, name)
+        assert getattr(parallel, name) is first
+        assert not first.flags.writeable
+    np.testing.assert_array_equal(parallel.q, np.stack([r.q for r in parallel.results]))
+
+
+def test_rows_hold_each_steps_own_numbers(parallel):
+    names = parallel.results[0].design.cable_names
+    for row, eq in zip(parallel.rows(), parallel.results, strict=True):
+        assert [row[f"T_{n}_N"] for n in names] == eq.tensions_N.tolist()
+        assert [row[f"beta_{i + 1}_deg"] for i in range(len(eq.beta_deg))] == eq.beta_deg.tolist()
+        assert [row[f"tip_{a}_mm"] for a in "xyz"] == (eq.tip_position_m * 1e3).tolist()
+        assert row["energy_J"] == eq.energy_J
+
+
+def test_json_of_an_empty_sweep_is_valid(parallel):
+    empty = dataclasses.replace(parallel, results=(), values=np.array([]))
+    doc = json.loads(empty.to_json())
+    assert doc["steps"] == [] and doc["values"] == []

@@ -18,6 +18,7 @@ import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -80,40 +81,42 @@ class SweepResult:
         return len(self.results)
 
     # ------------------------------------------------------------------ arrays
-    @property
+    # Each array is stacked from the per-step results once, on first use, and kept
+    # (read-only), so that reading it per row keeps the output linear in the steps.
+    @cached_property
     def q(self) -> np.ndarray:
         """(S, 2N) joint angles [rad]."""
-        return np.stack([r.q for r in self.results])
+        return _frozen(np.stack([r.q for r in self.results]))
 
-    @property
+    @cached_property
     def beta_deg(self) -> np.ndarray:
         """(S, N) beta angles [deg]."""
-        return np.degrees(split_angles(self.q)[0])
+        return _frozen(np.degrees(split_angles(self.q)[0]))
 
-    @property
+    @cached_property
     def gamma_deg(self) -> np.ndarray:
         """(S, N) gamma angles [deg]."""
-        return np.degrees(split_angles(self.q)[1])
+        return _frozen(np.degrees(split_angles(self.q)[1]))
 
-    @property
+    @cached_property
     def tensions_N(self) -> np.ndarray:
         """(S, C) cable tensions [N]."""
-        return np.stack([r.tensions_N for r in self.results])
+        return _frozen(np.stack([r.tensions_N for r in self.results]))
 
-    @property
+    @cached_property
     def success(self) -> np.ndarray:
         """(S,) bool: the step passed every equilibrium and complementarity check."""
-        return np.array([r.success for r in self.results])
+        return _frozen(np.array([r.success for r in self.results]))
 
-    @property
+    @cached_property
     def stable(self) -> np.ndarray:
         """(S,) bool: positive reduced-Hessian margin."""
-        return np.array([r.stable for r in self.results])
+        return _frozen(np.array([r.stable for r in self.results]))
 
-    @property
+    @cached_property
     def planar(self) -> np.ndarray:
         """(S,) bool: every |gamma| below :data:`PLANAR_TOL_DEG`."""
-        return np.max(np.abs(self.gamma_deg), axis=1) <= PLANAR_TOL_DEG
+        return _frozen(np.max(np.abs(self.gamma_deg), axis=1) <= PLANAR_TOL_DEG)
 
     def tension(self, cable: str) -> np.ndarray:
         """(S,) tension of the cable named e.g. ``"1-1"`` [N]."""
@@ -124,35 +127,61 @@ class SweepResult:
 
     # ------------------------------------------------------------------ output
     def rows(self) -> list[dict]:
-        """One flat dict per step: degrees, N, mm, N m (what the CSV holds)."""
+        """One flat dict per step: degrees, N, mm, N m (what the CSV holds).
+
+        Built from the stacked arrays (``tolist`` once per column), so the cost is linear
+        in the number of steps; every design of a sweep has the same cables and joints.
+        """
+        if not self.results:
+            return []
+        first = self.results[0].design
+        unit = f"_{self.parameter_unit}" if self.parameter_unit else ""  # no "step_"
+        key = f"{self.parameter_name}{unit}"
+        n_sub = self.q.shape[1] // 2
+        beta_keys = [f"beta_{i + 1}_deg" for i in range(n_sub)]
+        gamma_keys = [f"gamma_{i + 1}_deg" for i in range(n_sub)]
+        tension_keys = [f"T_{name}_N" for name in first.cable_names]
+        joint_names = first.joint_names
+        kin = None
+        if self.kinematic_q is not None:
+            kin = np.degrees(np.asarray(self.kinematic_q, dtype=float))
+            kin_beta, kin_gamma = kin[:, 0::2].tolist(), kin[:, 1::2].tolist()
+            kin_beta_keys = [f"kinematic_beta_{i + 1}_deg" for i in range(n_sub)]
+            kin_gamma_keys = [f"kinematic_gamma_{i + 1}_deg" for i in range(n_sub)]
+        values = np.asarray(self.values, dtype=float).tolist()
+        planar = self.planar.tolist()
+        betas, gammas = self.beta_deg.tolist(), self.gamma_deg.tolist()
+        tensions = self.tensions_N.tolist()
         out = []
         for k, r in enumerate(self.results):
-            d = r.design
-            unit = f"_{self.parameter_unit}" if self.parameter_unit else ""  # no "step_"
-            row: dict = {f"{self.parameter_name}{unit}": float(self.values[k])}
-            row["method"] = self.method
+            row: dict = {key: values[k], "method": self.method}
             row["success"] = bool(r.success)
             row["stable"] = bool(r.stable)
-            row["planar"] = bool(self.planar[k])
+            row["planar"] = planar[k]
             margin = r.stability_margin
             row["stability_margin_Nm_per_rad"] = float(margin) if math.isfinite(margin) else ""
-            for i, (b, g) in enumerate(zip(r.beta_deg, r.gamma_deg, strict=True)):
-                row[f"beta_{i + 1}_deg"] = float(b)
-                row[f"gamma_{i + 1}_deg"] = float(g)
-            for name, t in zip(d.cable_names, r.tensions_N, strict=True):
-                row[f"T_{name}_N"] = float(t)
-            row["at_limit"] = " ".join(
-                name for name, s in zip(d.joint_names, r.stop_sign, strict=True) if s
+            for bk, gk, b, g in zip(beta_keys, gamma_keys, betas[k], gammas[k], strict=True):
+                row[bk] = b
+                row[gk] = g
+            row.update(zip(tension_keys, tensions[k], strict=True))
+            stops = r.stop_sign.tolist()
+            row["at_limit"] = " ".join(n for n, s in zip(joint_names, stops, strict=True) if s)
+            if kin is not None:
+                for bk, gk, b, g in zip(
+                    kin_beta_keys, kin_gamma_keys, kin_beta[k], kin_gamma[k], strict=True
+                ):
+                    row[bk] = b
+                    row[gk] = g
+            tip_mm = (np.asarray(r.tip_position_m) * 1e3).tolist()
+            row.update(zip(("tip_x_mm", "tip_y_mm", "tip_z_mm"), tip_mm, strict=True))
+            moment = np.asarray(r.base_moment_Nm).tolist()
+            row.update(
+                zip(
+                    ("base_moment_x_Nm", "base_moment_y_Nm", "base_moment_z_Nm"),
+                    moment,
+                    strict=True,
+                )
             )
-            if self.kinematic_q is not None:
-                bk, gk = split_angles(self.kinematic_q[k])
-                for i, (b, g) in enumerate(zip(np.degrees(bk), np.degrees(gk), strict=True)):
-                    row[f"kinematic_beta_{i + 1}_deg"] = float(b)
-                    row[f"kinematic_gamma_{i + 1}_deg"] = float(g)
-            for axis, v in zip("xyz", r.tip_position_m, strict=True):
-                row[f"tip_{axis}_mm"] = float(v * 1e3)
-            for axis, v in zip("xyz", r.base_moment_Nm, strict=True):
-                row[f"base_moment_{axis}_Nm"] = float(v)
             row["energy_J"] = float(r.energy_J)
             row["equilibrium_residual_Nm"] = float(r.residuals.equilibrium_Nm)
             row["message"] = r.message
@@ -167,18 +196,29 @@ class SweepResult:
         return text
 
     def to_json(self, path: str | os.PathLike | None = None) -> str:
-        """JSON text: the sweep's description and each step's full ``to_dict()``."""
-        doc = {
+        """JSON text: the sweep's description and each step's full ``to_dict()``.
+
+        The description is indented; each step is one compact line of ``"steps"`` (the
+        compact form is encoded in C, so long sweeps write in time linear in their steps).
+        """
+        head = {
             "parameter": {"name": self.parameter_name, "unit": self.parameter_unit},
             "method": self.method,
             "values": [float(v) for v in self.values],
             "seconds": self.seconds,
-            "steps": [r.to_dict() for r in self.results],
         }
-        text = json.dumps(doc, indent=2) + "\n"
+        steps = ",\n    ".join(json.dumps(r.to_dict()) for r in self.results)
+        text = json.dumps(head, indent=2)[: -len("\n}")]
+        text += f',\n  "steps": [\n    {steps}\n  ]\n}}\n'
         if path is not None:
             write_text_atomic(path, text)
         return text
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    """Mark a cached array read-only, so that no caller changes it for the others."""
+    array.setflags(write=False)
+    return array
 
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> None:
