@@ -1,15 +1,16 @@
 """Solve speed of this checkout against an earlier revision, interleaved in one run.
 
-    python benchmarks/dev_speed_compare.py 983bce6 [--runs 6]
+    python benchmarks/dev_speed_compare.py 983bce6 [--runs 4]
 
 Exports the revision with ``git archive``, then runs, ``--runs`` times and alternating
 between the two trees, one fresh process per tree that times through the public API only
-(so that any revision can be measured): cold ``solve_statics`` on the 34 steps of the
-Section 5 studies (15 repeats each, after one untimed pass), the warm loop
-``solve_statics(..., initial=eq)`` over the parallel sweep 0 -> 30 deg in 0.1 deg steps,
-and ``sweep()`` over the same steps.  Prints the median over the processes of each
-process's median, and the spread.  On a shared machine single runs move by tens of
-percent; the interleaving makes both columns see the same load.
+(so that any revision can be measured): cold ``solve_statics`` per step of the 34 steps of
+the Section 5 studies, the warm loop ``solve_statics(..., initial=eq)`` per step over the
+parallel sweep 0 -> 30 deg in 0.1 deg steps, and ``sweep()`` per step over the same
+steps.  Each process repeats each measurement :data:`REPEATS` times and reports the
+fastest (the cost of the code, with the machine's interruptions left out); the table
+gives the median over the processes and their range.  On a shared machine single runs
+move by tens of percent; the interleaving makes both columns see the same load.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from dev_startup_compare import ROOT, export
 
 #: Runs in the fresh process; prints one JSON line of medians [ms].
 PROBE = r"""
-import json, statistics, time
+import json, time
 import numpy as np
 import serpentail as st
 from serpentail.studies import STUDY_NAMES, paper_study
@@ -35,33 +36,49 @@ cases = []
 for name in STUDY_NAMES:
     s = paper_study(name)
     cases += list(zip(s.designs, s.lengths_m))
-for d, L in cases:
-    st.solve_statics(d, L)
-cold = []
-for _ in range(15):
-    for d, L in cases:
-        t = time.perf_counter(); st.solve_statics(d, L); cold.append(time.perf_counter() - t)
 d = st.TailDesign.paper()
 bend = np.linspace(0.0, 30.0, 301)
 lengths = [st.cable_lengths(d, st.uniform_bend(d, [b, b], [0, 0])) for b in bend]
-eq = st.solve_statics(d, lengths[0])
-warm = []
-for L in lengths:
+
+
+def cold():
     t = time.perf_counter()
-    eq = st.solve_statics(d, L, initial=eq)
-    warm.append(time.perf_counter() - t)
-st.sweep(d, lengths[:3])
-t = time.perf_counter(); st.sweep(d, lengths); per_step = (time.perf_counter() - t) / len(lengths)
-print(json.dumps({"cold_ms": 1e3 * statistics.median(cold),
-                  "warm_loop_ms": 1e3 * statistics.median(warm),
-                  "sweep_step_ms": 1e3 * per_step}))
+    for dd, L in cases:
+        st.solve_statics(dd, L)
+    return (time.perf_counter() - t) / len(cases)
+
+
+def warm():
+    eq = st.solve_statics(d, lengths[0])
+    t = time.perf_counter()
+    for L in lengths:
+        eq = st.solve_statics(d, L, initial=eq)
+    return (time.perf_counter() - t) / len(lengths)
+
+
+def sweep():
+    t = time.perf_counter()
+    st.sweep(d, lengths)
+    return (time.perf_counter() - t) / len(lengths)
+
+
+for f in (cold, warm, sweep):
+    f()
+print(json.dumps({"cold_ms": 1e3 * min(cold() for _ in range(REPEATS)),
+                  "warm_loop_ms": 1e3 * min(warm() for _ in range(REPEATS)),
+                  "sweep_step_ms": 1e3 * min(sweep() for _ in range(REPEATS))}))
 """
+
+
+#: Repeats of each measurement inside one process; the process reports the fastest.
+REPEATS = 40
 
 
 def probe(src: Path) -> dict:
     env = dict(os.environ, PYTHONPATH=str(src))
+    code = PROBE.replace("REPEATS", str(REPEATS))
     proc = subprocess.run(
-        [sys.executable, "-c", PROBE], env=env, capture_output=True, text=True, cwd=src
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, cwd=src
     )
     if proc.returncode != 0:
         raise SystemExit(f"probe failed in {src}: {proc.stderr[-800:]}")
@@ -71,7 +88,7 @@ def probe(src: Path) -> dict:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("revision", help="the earlier revision, e.g. 983bce6")
-    parser.add_argument("--runs", type=int, default=6)
+    parser.add_argument("--runs", type=int, default=4)
     args = parser.parse_args()
     head = subprocess.run(
         ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
@@ -85,7 +102,10 @@ def main() -> int:
             for key, src in trees.items():
                 results[key].append(probe(src))
     load = os.getloadavg()[0]
-    print(f"solve speed, {args.runs} fresh processes per tree, interleaved, load {load:.2f}")
+    print(
+        f"solve speed, fastest of {REPEATS} in each of {args.runs} fresh processes per tree, "
+        f"interleaved, load {load:.2f}"
+    )
     print(f"| quantity | {args.revision} | {head} (this checkout) | ratio |")
     print("|---|---:|---:|---:|")
     for name in ("cold_ms", "warm_loop_ms", "sweep_step_ms"):
