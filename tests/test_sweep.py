@@ -10,6 +10,7 @@ import csv
 import dataclasses
 import io
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -313,3 +314,40 @@ def test_json_of_an_empty_sweep_is_valid(parallel):
     empty = dataclasses.replace(parallel, results=(), values=np.array([]))
     doc = json.loads(empty.to_json())
     assert doc["steps"] == [] and doc["values"] == []
+
+
+@pytest.fixture(scope="module")
+def long_sweep():
+    d = st.TailDesign.paper()
+    return bend_study(d, beta_deg=np.linspace(0.0, 20.0, 40)[:, None] * [1.0, 1.0]).run()
+
+
+def test_a_long_table_is_elided_to_the_rows_asked_for(long_sweep):
+    from serpentail.cli.sweep import ELIDED_TAIL_ROWS, format_sweep_table
+
+    full = format_sweep_table(long_sweep).splitlines()
+    assert len(full) == 1 + 40
+    short = format_sweep_table(long_sweep, max_rows=12).splitlines()
+    assert len(short) == 1 + 12
+    assert short[:9] == full[:9]  # the header and the first 8 steps
+    assert short[-ELIDED_TAIL_ROWS:] == full[-ELIDED_TAIL_ROWS:]
+    assert short[9].split() == ["...", "(29", "steps", "not", "shown;", "--csv", "FILE",
+                                "writes", "every", "step)"]  # fmt: skip
+    named = format_sweep_table(long_sweep, max_rows=12, full_table="out.csv").splitlines()
+    assert named[9].endswith("(29 steps not shown; every step is in out.csv)")
+    assert format_sweep_table(long_sweep, max_rows=40) == "\n".join(full)
+
+
+def test_on_a_terminal_the_table_fits_the_screen(monkeypatch, capsys):
+    import shutil
+    import sys
+
+    monkeypatch.setattr(sys.stdout, "isatty", lambda: True)
+    monkeypatch.setattr(
+        shutil, "get_terminal_size", lambda fallback=None: os.terminal_size((100, 24))
+    )
+    args = ["sweep", "--bend-from-deg", "0", "0", "0", "0", "--bend-to-deg", "20", "20", "0", "0"]
+    assert main([*args, "--steps", "60"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert len(out) == 2 + 20  # title, header, 20 step rows (24 lines less 4)
+    assert "(41 steps not shown; --csv FILE writes every step)" in out[18]

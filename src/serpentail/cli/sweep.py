@@ -126,21 +126,64 @@ def study_from_args(args) -> Study:
     )
 
 
-def format_sweep_table(res: SweepResult) -> str:
-    """One line per step: the parameter, every cable tension, and the checks."""
+#: Rows kept at the end of an elided table (the last steps of a long sweep).
+ELIDED_TAIL_ROWS = 3
+#: Fewest step rows an elided table shows, however small the terminal.
+MIN_TABLE_ROWS = 10
+
+
+def format_sweep_table(
+    res: SweepResult, max_rows: int | None = None, full_table: str | None = None
+) -> str:
+    """One line per step: the parameter, every cable tension, and the checks.
+
+    Parameters
+    ----------
+    res : SweepResult
+    max_rows : int, optional
+        At most this many step rows: the first ones, a line saying how many steps are
+        not shown and where they are, and the last :data:`ELIDED_TAIL_ROWS`.  None (the
+        default) prints every step.
+    full_table : str, optional
+        Where every step is, named in the elision line (a file written by ``--csv`` or
+        ``--json``); without it the line suggests ``--csv FILE``.
+    """
     names = res.results[0].design.cable_names
     pname = res.parameter_name + (f" [{res.parameter_unit}]" if res.parameter_unit else "")
     width = max(len(pname), 10)
     head = f"{pname:>{width}}  " + "  ".join(f"{'T_' + n + ' [N]':>10}" for n in names)
     lines = [head + f"  {'stable':>6}  {'planar':>6}  {'verified':>8}"]
     tensions = res.tensions_N
-    for k in range(len(res)):
+
+    def row(k: int) -> str:
         cells = "  ".join(f"{t:>10.4f}" for t in tensions[k])
-        lines.append(
+        return (
             f"{res.values[k]:>{width}g}  {cells}  {_yes(res.stable[k]):>6}  "
             f"{_yes(res.planar[k]):>6}  {_yes(res.success[k]):>8}"
         )
+
+    n = len(res)
+    if max_rows is None or n <= max_rows:
+        return "\n".join(lines + [row(k) for k in range(n)])
+    shown = max(max_rows, MIN_TABLE_ROWS)
+    head_rows = shown - ELIDED_TAIL_ROWS - 1
+    hidden = n - head_rows - ELIDED_TAIL_ROWS
+    where = f"every step is in {full_table}" if full_table else "--csv FILE writes every step"
+    lines += [row(k) for k in range(head_rows)]
+    lines.append(f"{'...':>{width}}  ({hidden} steps not shown; {where})")
+    lines += [row(k) for k in range(n - ELIDED_TAIL_ROWS, n)]
     return "\n".join(lines)
+
+
+def _screenful(args) -> tuple[int | None, str | None]:
+    """On a terminal: the step rows that fit on one screen, and the file with every step."""
+    if not sys.stdout.isatty():
+        return None, None
+    import shutil
+
+    # the title, the header, the elision line and the prompt take four lines
+    rows = shutil.get_terminal_size().lines - 4
+    return rows, args.csv or args.json
 
 
 def _yes(flag) -> str:
@@ -176,7 +219,7 @@ def run(args) -> int:
             sys.stdout.write(text)
     if not to_stdout:
         print(f"{study.title} ({len(res)} steps, method {res.method}, {res.seconds:.2f} s)")
-        print(format_sweep_table(res))
+        print(format_sweep_table(res, *_screenful(args)))
         for path in (args.csv, args.json):
             if path is not None:
                 print(f"wrote {path}")
