@@ -83,7 +83,8 @@ def test_quick_run_prints_every_table(quick_report):
 def test_quick_json_has_every_section(quick_report):
     _, rep = quick_report
     for key in ("config", "machine", "first_call_ms", "fresh_process", "startup", "methods",
-                "baseline_case", "scaling", "agreement", "skipped", "wall_s"):  # fmt: skip
+                "baseline_case", "scaling", "long_sweep", "agreement", "skipped",
+                "wall_s"):  # fmt: skip
         assert key in rep
     for key in ("busy", "profile", "kernel_breakdown"):
         assert key not in rep
@@ -120,6 +121,15 @@ def test_quick_json_has_every_section(quick_report):
     assert fd["compared"] == 4 and fd["max_angle_deg"] < 0.05
     for key in ("platform", "cpu", "cores", "python", "numpy", "scipy", "numba"):
         assert rep["machine"][key]
+
+
+def test_quick_long_sweep_section(quick_report):
+    proc, rep = quick_report
+    ls = rep["long_sweep"]
+    assert ls["steps"] == 2000 and ls["verified"] == 2000  # --quick: 2000 steps, all verified
+    assert ls["solve_s"] > 0 and ls["csv_s"] > 0 and ls["csv_bytes"] > 0
+    assert ls["output_per_solve"] == pytest.approx(ls["csv_s"] / ls["solve_s"])
+    assert "## Long sweep" in proc.stdout
 
 
 def test_quick_startup_section(quick_report):

@@ -2,7 +2,8 @@
 
 :func:`format_report` joins, in order: :func:`format_header` (the cases and the first
 call), :func:`format_methods` (the method table and its notes), :func:`format_startup`,
-:func:`format_scaling`, :func:`format_agreement`, :func:`format_failures` and
+:func:`format_scaling`, :func:`format_long_sweep`, :func:`format_agreement`,
+:func:`format_failures` and
 :func:`format_machine`; each takes the report of
 :func:`serpentail.bench.run.run_benchmark` and returns a list of lines.
 """
@@ -27,6 +28,7 @@ __all__ = [
     "format_methods",
     "format_startup",
     "format_scaling",
+    "format_long_sweep",
     "format_agreement",
     "format_failures",
     "format_machine",
@@ -246,6 +248,44 @@ def format_startup(report: dict) -> list[str]:
     for key in ("import", "help", "solve"):
         if st[key]["error"]:
             out.append(bullet(f"{st[key]['command']} failed: {st[key]['error']}"))
+    return out + [""]
+
+
+def format_long_sweep(report: dict) -> list[str]:
+    """Format the long-sweep line: the solves and the CSV output of one long sweep.
+
+    Parameters
+    ----------
+    report : dict
+        A report of :func:`~serpentail.bench.run.run_benchmark` (no lines without its
+        ``long_sweep`` section).
+
+    Returns
+    -------
+    list of str
+    """
+    ls = report.get("long_sweep")
+    if not ls:
+        return []
+    rows = [
+        [
+            str(ls["steps"]),
+            f"{ls['solve_s']:.2f}",
+            f"{ls['csv_s']:.2f}",
+            f"{ls['output_per_solve']:.2f}",
+            f"{ls['csv_bytes'] / 1e6:.1f}",
+            f"{ls['verified']}",
+        ]
+    ]
+    headers = ["steps", "sweep() s", "CSV s", "CSV / sweep()", "CSV MB", "verified"]
+    out = ["## Long sweep", "", markdown_table(headers, rows, right=set(range(6))), ""]
+    out.append(
+        bullet(
+            "sweep() of a spatial uniform-bend command (segment totals beta 0 -> 30 / 30 deg, "
+            "gamma 0 -> 10 / -10 deg), then to_csv to a file; the output is meant to cost "
+            "no more than the solves"
+        )
+    )
     return out + [""]
 
 
@@ -496,6 +536,7 @@ def format_report(report: dict) -> str:
         Plain text / markdown, the sections in the order of this module's docstring.
     """
     out = format_header(report) + format_methods(report) + format_startup(report)
-    out += format_scaling(report) + format_agreement(report) + format_failures(report)
+    out += format_scaling(report) + format_long_sweep(report)
+    out += format_agreement(report) + format_failures(report)
     out += format_machine(report)
     return "\n".join(out)

@@ -45,6 +45,7 @@ from .cases import (
     section5_cases,
     study_cases,
 )
+from .long_sweep import LONG_SWEEP_STEPS, time_long_sweep
 from .machine import load_average, machine_info
 from .methods import (
     MUJOCO_SKIP_MESSAGE,
@@ -92,6 +93,9 @@ class BenchConfig:
         (:func:`~serpentail.bench.startup.time_startup`).
     startup_runs : int
         Fresh processes per start-up command.
+    long_sweep_steps : int
+        Steps of the long sweep solved and written to CSV end to end (0: not run;
+        :mod:`~serpentail.bench.long_sweep`).
     raise_errors : bool
         Let an exception of a method propagate (``--debug``) instead of counting it as
         that case's failure.
@@ -111,6 +115,7 @@ class BenchConfig:
     fresh_process: bool = True
     startup: bool = True
     startup_runs: int = 5
+    long_sweep_steps: int = LONG_SWEEP_STEPS
     raise_errors: bool = False
 
     def __post_init__(self) -> None:
@@ -119,6 +124,9 @@ class BenchConfig:
             value = getattr(self, key)
             if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < 1:
                 raise CommandError(f"{key} = {value!r}: need an integer >= 1")
+        steps = self.long_sweep_steps
+        if not isinstance(steps, (int, np.integer)) or isinstance(steps, bool) or steps < 0:
+            raise CommandError(f"long_sweep_steps = {steps!r}: need an integer >= 0")
         if not self.scaling_subsegments or min(self.scaling_subsegments) < 1:
             raise CommandError(
                 f"scaling_subsegments = {self.scaling_subsegments!r}: need integers >= 1"
@@ -151,6 +159,7 @@ class BenchConfig:
             mujoco_repeats=1,
             time_budget_s=2.0,
             startup_runs=2,
+            long_sweep_steps=2000,
         )
         return replace(base, **changes)
 
@@ -446,7 +455,7 @@ def run_benchmark(
         ``config``, ``machine``, ``first_call_ms``, ``fresh_process``, ``startup``,
         ``methods`` (one entry per method: cases, failures, median/max ms, solves/s, ratio
         to serpentail cold, per-case times), ``baseline_case``, ``scaling``,
-        ``agreement``, ``skipped`` (method -> reason) and ``wall_s``.
+        ``agreement``, ``long_sweep``, ``skipped`` (method -> reason) and ``wall_s``.
     """
     config = config or BenchConfig()
     log = log or (lambda line: None)
@@ -497,6 +506,9 @@ def run_benchmark(
     with scaling_context or contextlib.nullcontext():
         report["scaling"], scaling_agree = run_scaling(config, log)
 
+    if config.long_sweep_steps:
+        log(f"bench: long sweep, {config.long_sweep_steps} steps to CSV ...")
+        report["long_sweep"] = time_long_sweep(config.long_sweep_steps, log)
     warm = {"warm sweep()": sweep_results, "warm loop": loop_results}
     others = {"SLSQP-FD": baseline_results, "MuJoCo": mujoco_results}
     agree = _agreements(cases, cold_t.results, shared, shared_cases, shared_cold, warm, others)
