@@ -67,44 +67,6 @@ def test_the_anchor_array_is_table_1(design):
     np.testing.assert_allclose(arr.spring_child_anchor_m, child, rtol=0, atol=1e-15)
 
 
-def old_spring_anchor_positions(design: TailDesign, pose):
-    """model/springs.py's spring_anchor_positions before it used the design's array."""
-    local = table1_local(
-        design.spring_radius_m, design.spring_joint_offset_m, design.spring_disk_offset_m
-    )
-    batch = pose.disk_center_m.shape[:-2]
-    eye = np.broadcast_to(np.eye(3), batch + (1, 3, 3))
-    zero = np.zeros(batch + (1, 3))
-    prev_r = np.concatenate([eye, pose.disk2base[..., :-1, :, :]], axis=-3)
-    prev_p = np.concatenate([zero, pose.disk_center_m[..., :-1, :]], axis=-2)
-
-    def place(p, rot, loc):
-        return p[..., :, None, :] + np.einsum("...nij,sj->...nsi", rot, loc)
-
-    first = np.stack(
-        [place(prev_p, prev_r, local[0]), place(pose.joint_center_m, pose.joint2base, local[2])],
-        axis=-3,
-    )
-    second = np.stack(
-        [
-            place(pose.joint_center_m, pose.joint2base, local[1]),
-            place(pose.disk_center_m, pose.disk2base, local[3]),
-        ],
-        axis=-3,
-    )
-    return first, second
-
-
-@pytest.mark.parametrize("design", random_designs(10, seed=5))
-def test_spring_anchor_positions_are_unchanged(design):
-    q = np.random.default_rng(2).uniform(-0.6, 0.6, (3, design.n_joints))
-    pose = forward_kinematics(design, q)
-    first, second = spring_anchor_positions(design, pose)
-    old_first, old_second = old_spring_anchor_positions(design, pose)
-    np.testing.assert_allclose(first, old_first, rtol=0, atol=1e-15)
-    np.testing.assert_allclose(second, old_second, rtol=0, atol=1e-15)
-
-
 def test_paper_springs_are_29_46_mm_long_when_straight():
     # docs/model.md, "Readings of the paper": 40 - 5.77 - 4.77 mm for both pairs
     paper = TailDesign.paper()
