@@ -24,7 +24,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from dev_startup_compare import ROOT, export
+from dev_startup_compare import ROOT, export, head_revision
 
 #: Runs in the fresh process; prints one JSON line of medians [ms].
 PROBE = r"""
@@ -90,9 +90,7 @@ def main() -> int:
     parser.add_argument("revision", help="the earlier revision, e.g. 983bce6")
     parser.add_argument("--runs", type=int, default=4)
     args = parser.parse_args()
-    head = subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
-    ).stdout.strip()
+    head = head_revision()
     with tempfile.TemporaryDirectory() as tmp:
         trees = {"old": export(args.revision, Path(tmp)), "new": ROOT / "src"}
         for src in trees.values():  # compile / load the kernel caches, untimed

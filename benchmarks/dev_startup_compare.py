@@ -24,12 +24,19 @@ import tempfile
 import time
 from pathlib import Path
 
+from dev_machine import _git
+
 ROOT = Path(__file__).resolve().parents[1]
 COMMANDS = (
     ('python -c "import serpentail"', ["-c", "import serpentail"], 0.4),
     ("serpentail --help", ["-m", "serpentail.cli", "--help"], 0.3),
     ("serpentail solve --json", ["-m", "serpentail.cli", "solve", "--json"], 0.5),
 )
+
+
+def head_revision() -> str:
+    """Return this checkout's short commit hash (``"HEAD"`` when git cannot say)."""
+    return (_git("rev-parse", "--short", "HEAD") or "HEAD").strip()
 
 
 def export(revision: str, folder: Path) -> Path:
@@ -56,9 +63,7 @@ def main() -> int:
     parser.add_argument("revision", help="the earlier revision, e.g. 983bce6")
     parser.add_argument("--runs", type=int, default=5)
     args = parser.parse_args()
-    head = subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
-    ).stdout.strip()
+    head = head_revision()
     with tempfile.TemporaryDirectory() as tmp:
         old = export(args.revision, Path(tmp))
         new = ROOT / "src"

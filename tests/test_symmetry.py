@@ -2,8 +2,8 @@
 
 Round-off differs between CPUs and BLAS builds.  These tests stand in for "another
 machine" by perturbing the inputs at round-off level (relative 1e-15 on the commands):
-without the rule the feasibility search ends on either mirror image (on the machine where
-these tests were written, 6 of 16 such perturbed commands landed on the other side).
+without the rule, which of the two mirror images the feasibility search ends on changes
+with such perturbations.
 """
 
 from __future__ import annotations
