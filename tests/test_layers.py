@@ -25,9 +25,11 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("kernels",),
     ("statics",),
     ("sweep", "studies"),
+    ("inverse",),
     ("plotting",),
     ("reproduce",),
     ("mujoco",),
+    ("viewer",),
     ("cli", "bench"),
 )
 LAYER_OF = {name: i for i, names in enumerate(LAYERS) for name in names}
