@@ -19,7 +19,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "serpentail"
 #: The layers, lowest first.  A module may import its own layer and the layers before
 #: it, never a later one.  The same table is in docs/architecture.md.
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("_version", "errors", "fileio"),
+    ("_version", "errors", "fileio", "progress"),
     ("design",),
     ("model",),
     ("kernels",),

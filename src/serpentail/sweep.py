@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -29,6 +28,7 @@ from .fileio import csv_text, write_atomic
 from .kernels import Loads, blas_threads_for, kernel_params
 from .kernels.sweep import warm_sweep_kernel
 from .model.kinematics import split_angles
+from .progress import Progress
 from .statics.equilibrium import StaticEquilibrium, Tolerances
 from .statics.kkt import TENSION_RULES
 from .statics.solver import solve_statics
@@ -228,30 +228,6 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> None:
     write_atomic(target, text)
 
 
-class _Progress:
-    """A one-line progress bar on stderr, shown only on a terminal."""
-
-    def __init__(self, total: int, label: str, enabled: bool | None):
-        if enabled is None:
-            enabled = total >= PROGRESS_MIN_STEPS and sys.stderr.isatty()
-        self.enabled, self.total, self.label = enabled, total, label
-        self.t0 = time.perf_counter()
-
-    def update(self, done: int) -> None:
-        if not self.enabled:
-            return
-        width = 30
-        fill = int(width * done / self.total)
-        rate = done / max(time.perf_counter() - self.t0, 1e-9)
-        sys.stderr.write(
-            f"\r{self.label} [{'#' * fill}{'.' * (width - fill)}] {done}/{self.total} "
-            f"({rate:.0f} solves/s)"
-        )
-        if done == self.total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-
 def _warm_batch(design_list, lengths, start, previous, tolerances) -> list[StaticEquilibrium]:
     """Solve steps ``start, start + 1, ...`` that share one design in one compiled call.
 
@@ -411,7 +387,7 @@ def sweep(
     n_steps = len(design_list)
     kin = None if kinematic_q is None else np.asarray(kinematic_q, dtype=float)
 
-    bar = _Progress(n_steps, f"sweep {parameter_name}", progress)
+    bar = Progress(n_steps, f"sweep {parameter_name}", progress, min_total=PROGRESS_MIN_STEPS)
     t0 = time.perf_counter()
     results: list[StaticEquilibrium] = []
     warm_used = np.zeros(n_steps, dtype=bool)
