@@ -5,6 +5,12 @@ warm-started from the result of step ``k - 1`` (its joint angles and active set)
 whose warm start fails is solved again from its own uniform-bend guess, so continuation
 only ever saves time, never changes which checks a result must pass.
 
+Where a step is solved by :func:`serpentail.solve_statics` from a start that picks no side
+of a mirror-symmetric command (a cold solve, or a warm start on the mirror plane: the
+step where a symmetric pitchfork is crossed), the side is chosen by the mirror rule
+(:func:`_mirror_ruled`, docs/model.md, "Mirror-symmetric answers"); later steps follow
+that branch by continuation.
+
 The paper's studies of its Section 5 are presets of this one mechanism
 (:mod:`serpentail.studies`).
 """
@@ -32,6 +38,13 @@ from .progress import Progress
 from .statics.equilibrium import StaticEquilibrium, Tolerances
 from .statics.kkt import TENSION_RULES
 from .statics.solver import solve_statics
+from .statics.symmetry import (
+    SYMMETRIC_COMMAND_TOL_M,
+    SYMMETRIC_Q_TOL_RAD,
+    canonical_configuration,
+    design_mirrors,
+    start_picks_no_side,
+)
 from .statics.verification import equilibrium_from_check
 
 __all__ = ["SweepResult", "sweep", "METHODS", "PLANAR_TOL_DEG"]
@@ -40,6 +53,9 @@ __all__ = ["SweepResult", "sweep", "METHODS", "PLANAR_TOL_DEG"]
 METHODS = ("exact", "paper")
 #: A solution is reported as planar when every |gamma| is below this [deg].
 PLANAR_TOL_DEG = 1e-6
+#: A re-solve from the mirror image of a step's answer must end within this of that
+#: image (max-norm) [rad] to replace it (the solver's accuracy is ~1e-10 rad).
+MIRROR_RESOLVE_TOL_RAD = 1e-6
 #: Sweeps with at least this many steps show a progress bar (on a terminal).
 PROGRESS_MIN_STEPS = 20
 
@@ -289,6 +305,58 @@ def _warm_batch(design_list, lengths, start, previous, tolerances) -> list[Stati
     return batch
 
 
+def _mirror_ruled(design, lcmd, res: StaticEquilibrium, tolerances, method) -> StaticEquilibrium:
+    """``res``, or its mirror image when the command is symmetric and the rule keeps that.
+
+    The image is solved from the mirrored joint angles and replaces ``res`` only if it is
+    a verified success as stable as ``res``, within :data:`MIRROR_RESOLVE_TOL_RAD` of the
+    mirrored angles.
+    """
+    if not res.success:
+        return res
+    q_rule, flipped = canonical_configuration(design, lcmd, res.q)
+    if not flipped:
+        return res
+    image = solve_statics(design, lcmd, q_rule, tolerances=tolerances, method=method)
+    close = np.max(np.abs(image.q - q_rule)) <= MIRROR_RESOLVE_TOL_RAD
+    return image if image.success and image.stable == res.stable and close else res
+
+
+def _rule_at_forks(batch: list[StaticEquilibrium], previous, tolerances) -> list[StaticEquilibrium]:
+    """Apply the mirror rule where a warm batch left a mirror plane.
+
+    A step whose command and warm start are both mirror-symmetric but whose answer is
+    not has crossed a symmetric pitchfork, and the compiled Newton iteration chose a
+    side by round-off.  The batch is cut after the first such step, and that step is
+    replaced by :func:`_mirror_ruled`.  Vectorised over the batch: a batch without
+    symmetric commands costs one comparison per mirror.
+    """
+    if not batch:
+        return batch
+    design = batch[0].design
+    mirrors = design_mirrors(design)
+    if not mirrors:
+        return batch
+    lcmds = np.stack([r.commanded_lengths_m for r in batch])
+    qs = np.stack([r.q for r in batch])
+    starts = np.vstack([previous.q[None, :], qs[:-1]])
+    fork = np.zeros(len(batch), dtype=bool)
+    for m in mirrors:
+        sym_cmd = np.max(np.abs(lcmds[:, m.cable_permutation] - lcmds), axis=1)
+        sym_start = np.max(np.abs(m.apply(starts) - starts), axis=1)
+        sym_q = np.max(np.abs(m.apply(qs) - qs), axis=1)
+        fork |= (
+            (sym_cmd <= SYMMETRIC_COMMAND_TOL_M)
+            & (sym_start <= SYMMETRIC_Q_TOL_RAD)
+            & (sym_q > SYMMETRIC_Q_TOL_RAD)
+        )
+    if not fork.any():
+        return batch
+    j = int(np.argmax(fork))
+    ruled = _mirror_ruled(design, lcmds[j], batch[j], tolerances, "exact")
+    return [*batch[:j], ruled]
+
+
 def _steps(designs, lengths_m, values) -> tuple[list[TailDesign], np.ndarray, np.ndarray]:
     """Check and broadcast the arguments of :func:`sweep` to one entry per step.
 
@@ -398,6 +466,7 @@ def sweep(
         if continuation and previous is not None and previous.success:
             if method == "exact":  # the batched compiled path, as far as it verifies
                 batch = _warm_batch(design_list, lengths, k, previous, tolerances)
+                batch = _rule_at_forks(batch, previous, tolerances)
                 results.extend(batch)
                 warm_used[k : k + len(batch)] = True
                 k += len(batch)
@@ -409,10 +478,13 @@ def sweep(
             warm_used[k] = res.success
             if not res.success:
                 res = None
+            elif start_picks_no_side(d, lc, previous.q):
+                res = _mirror_ruled(d, lc, res, tolerances, method)
         else:
             res = None
         if res is None:
             res = solve_statics(d, lc, tolerances=tolerances, method=method)
+            res = _mirror_ruled(d, lc, res, tolerances, method)
         results.append(res)
         previous = res
         k += 1

@@ -33,9 +33,16 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--design``, ``--bend-deg`` / ``--lengths-mm``, ``--json`` and ``--debug``."""
+    """``--design``, ``--bend-deg`` / ``--lengths-mm``, ``--search``, ``--json``, ``--debug``."""
     add_design_argument(parser)
     add_command_arguments(parser)
+    parser.add_argument(
+        "--search",
+        choices=("local", "global"),
+        default="local",
+        help="local (default): the equilibrium the cold start leads to; global: the "
+        "lowest-energy stable equilibrium over many starts, and the others found",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
 
@@ -52,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
 
     design = design_from_args(args)
     lengths = lengths_from_args(design, args)
-    eq = solve_statics(design, lengths)
+    eq = solve_statics(design, lengths, search=args.search)
     try:
         require_success(eq)
     except InfeasibleCommandError as exc:
@@ -93,9 +100,14 @@ def format_table(eq: StaticEquilibrium) -> str:
     -------
     str
         Angles [deg], stop reactions [N m], cable lengths [mm] and tensions [N], the
-        base force [N] and moment [N m], the COM and tip [mm], and the residuals.
+        base force [N] and moment [N m], the COM and tip [mm], and the residuals; after a
+        global search, one line per other equilibrium found.  Values below
+        :data:`serpentail.statics.equilibrium.PRINT_ZERO_TOL` (SI units) print as 0, so
+        that round-off does not change the text between machines.
     """
     import numpy as np
+
+    from ..statics.equilibrium import PRINT_ZERO_TOL, printed
 
     d = eq.design
     margin = "inf" if not np.isfinite(eq.stability_margin) else f"{eq.stability_margin:.4g}"
@@ -130,15 +142,39 @@ def format_table(eq: StaticEquilibrium) -> str:
             f"{n:>5}  {lc * 1e3:>14.4f}  {path * 1e3:>10.4f}  {t:>11.4f}  "
             f"{'taut' if taut else 'slack'}"
         )
-    vec = lambda v, s=1.0: "[" + ", ".join(f"{x * s:.4g}" for x in v) + "]"  # noqa: E731
+    vec = lambda v, s=1.0: "[" + ", ".join(f"{printed(x) * s:.4g}" for x in v) + "]"  # noqa: E731
+    res = lambda v: f"{v:.2g}" if v >= PRINT_ZERO_TOL else f"< {PRINT_ZERO_TOL:.0e}"  # noqa: E731
     r = eq.residuals
     lines += [
         "",
         f"base force [N] (tail on mount): {vec(eq.base_force_N)}",
         f"base moment [N m] about base origin: {vec(eq.base_moment_Nm)}",
         f"tail COM [mm]: {vec(eq.com_m, 1e3)}   tip [mm]: {vec(eq.tip_position_m, 1e3)}",
-        f"residuals: equilibrium {r.equilibrium_Nm:.2g} N m, taut length "
-        f"{r.length_error_m:.2g} m, slack violation {r.slack_violation_m:.2g} m",
+        f"residuals: equilibrium {res(r.equilibrium_Nm)} N m, taut length "
+        f"{res(r.length_error_m)} m, slack violation {res(r.slack_violation_m)} m",
         f"status: {eq.message}",
     ]
+    if eq.search == "global":
+        lines += ["", *_other_equilibria_lines(eq)]
     return "\n".join(lines)
+
+
+def _other_equilibria_lines(eq: StaticEquilibrium) -> list[str]:
+    """One line per other stable equilibrium of a global search (energy, angles, taut)."""
+    from ..statics.equilibrium import printed
+
+    if not eq.other_equilibria:
+        return ["global search: no other stable equilibrium found"]
+    n = len(eq.other_equilibria)
+    lines = [f"global search: {n} other stable equilibri{'um' if n == 1 else 'a'} (energy order)"]
+    for k, other in enumerate(eq.other_equilibria, 1):
+        angles = " ".join(
+            f"{round(float(v), 2) + 0.0:g}" for v in (*other.beta_deg, *other.gamma_deg)
+        )
+        taut = " ".join(n for n, t in zip(eq.design.cable_names, other.taut, strict=True) if t)
+        lines.append(
+            f"  {k}: energy {other.energy_J:.6g} J ({printed(other.energy_J - eq.energy_J):+.3g} J "
+            f"vs returned), "
+            f"beta then gamma [deg]: {angles}; taut: {taut or 'none'}"
+        )
+    return lines

@@ -44,6 +44,7 @@ from ..errors import CommandError
 from ..model.cables import check_cable_lengths
 from ..statics.equilibrium import StaticEquilibrium, Tolerances
 from ..statics.evaluation import evaluate
+from ..statics.symmetry import canonical_configuration, oriented_direction, start_picks_no_side
 from ..statics.verification import verify
 from ._import import require_mujoco
 from .mjcf import SimulationOptions, to_mjcf
@@ -66,6 +67,10 @@ MUJOCO_TOLERANCES = Tolerances(
 
 #: Size of the nudge off a saddle (along negative curvature) before settling again [rad].
 SADDLE_NUDGE_RAD = 0.01
+#: A settle restarted at the mirror image of its equilibrium (the mirror rule) must rest
+#: within this of that image (max-norm) [rad]; MuJoCo's soft constraints move a resting
+#: state by ~1e-7 rad.
+MIRROR_RESETTLE_TOL_RAD = 1e-5
 
 
 @dataclass(frozen=True)
@@ -273,6 +278,19 @@ def _result(design, lcmd, sm: _SettlingModel, tol, steps, rested, total_steps):
     return result, direction
 
 
+def _mirror_ruled(design, lcmd, sm: _SettlingModel, opt, tol, result):
+    """Return the mirror image of ``result`` if the rule keeps it and MuJoCo rests there."""
+    q_rule, flipped = canonical_configuration(design, lcmd, result.q)
+    if not flipped:
+        return result
+    steps, rested = _run_to_rest(sm, q_rule, opt)
+    image, _ = _result(design, lcmd, sm, tol, steps, rested, result.nit + steps)
+    close = np.max(np.abs(image.q - q_rule)) <= MIRROR_RESETTLE_TOL_RAD
+    if rested and image.success and image.stable == result.stable and close:
+        return image
+    return result
+
+
 def _failed(result: StaticEquilibrium, message: str, status: str) -> StaticEquilibrium:
     changes = {"success": False, "message": message}
     if "status" in {f.name for f in dataclasses.fields(result)}:
@@ -307,7 +325,12 @@ def settle(
     require_stable : bool
         If True (default) and MuJoCo comes to rest at a saddle (possible when the start is
         exactly symmetric), nudge it by :data:`SADDLE_NUDGE_RAD` along the direction of
-        negative curvature and settle again, at most ``max_saddle_escapes`` times.
+        negative curvature and settle again, at most ``max_saddle_escapes`` times.  The
+        nudge's sign is the mirror rule's
+        (:func:`serpentail.statics.symmetry.oriented_direction`); and when the command
+        is mirror-symmetric and the start is its own mirror image (the default straight
+        start), an equilibrium on the side the rule does not keep is settled once more
+        from its mirror image (docs/model.md, "Mirror-symmetric answers").
     max_saddle_escapes : int
 
     Returns
@@ -347,8 +370,10 @@ def settle(
         result, direction = _result(design, lcmd, sm, tol, steps, rested, total)
         if not (rested and result.success and require_stable and not result.stable):
             break
-        step = SADDLE_NUDGE_RAD * direction / max(float(np.max(np.abs(direction))), 1e-300)
+        step = SADDLE_NUDGE_RAD * oriented_direction(design, lcmd, result.q, direction)
         q0 = np.clip(result.q + step, -design.joint_limit_rad, design.joint_limit_rad)
+    if result.success and start_picks_no_side(design, lcmd, _start(design, initial)):
+        result = _mirror_ruled(design, lcmd, sm, opt, tol, result)
     if require_stable and result.success and not result.stable:
         message = f"MuJoCo rests at an unstable equilibrium ({result.message})"
         result = _failed(result, message, "unstable")

@@ -13,11 +13,39 @@ from ..model.kinematics import JointAngles
 if TYPE_CHECKING:  # pragma: no cover
     from .feasibility import Infeasibility
 
-__all__ = ["Tolerances", "Residuals", "StaticEquilibrium", "STATUSES"]
+__all__ = [
+    "PRINT_ZERO_TOL",
+    "STATUSES",
+    "Residuals",
+    "StaticEquilibrium",
+    "Tolerances",
+    "printed",
+]
 
 #: Every ``StaticEquilibrium.status``: ``"ok"`` exactly when ``success``; the others name
 #: the kind of failure (and the error that :func:`serpentail.require_success` raises).
 STATUSES = ("ok", "infeasible", "not_converged", "singular", "unstable")
+#: In text output, a value whose magnitude in SI units (N, N m, m, rad, J) is below this
+#: is printed as 0 (docs/model.md, "Numerical thresholds").  Round-off of the force and
+#: moment sums (~1e-14 N on the paper's tail) differs between CPUs; this is far above it
+#: and far below anything the solver resolves (residuals of 1e-8 N m, 1e-10 m).  JSON
+#: keeps the full values.
+PRINT_ZERO_TOL = 1e-9
+
+
+def printed(value_si: float) -> float:
+    """Return ``value_si``, or 0.0 when its magnitude is below :data:`PRINT_ZERO_TOL`.
+
+    For text output only: ``-1.4e-14`` N (round-off) prints as ``0``, the same on every
+    machine.  Non-finite values are returned as they are.
+
+    Examples
+    --------
+    >>> printed(-1.421e-14), printed(2.5e-3)
+    (0.0, 0.0025)
+    """
+    v = float(value_si)
+    return 0.0 if abs(v) < PRINT_ZERO_TOL else v
 
 
 @dataclass(frozen=True)
@@ -155,6 +183,13 @@ class StaticEquilibrium(JointAngles):
     infeasibility : Infeasibility or None
         For ``status == "infeasible"``: the cables that fall short, by how much, and the
         nearest feasible command (:class:`serpentail.statics.feasibility.Infeasibility`).
+    search : str
+        ``"local"`` (default): the equilibrium the solver's start leads to.
+        ``"global"``: the lowest-energy one of a global search
+        (:mod:`serpentail.statics.global_search`).
+    other_equilibria : tuple of StaticEquilibrium
+        After a global search, the other distinct stable equilibria it found, sorted by
+        energy (empty otherwise).
     """
 
     design: TailDesign = field(repr=False)
@@ -184,6 +219,8 @@ class StaticEquilibrium(JointAngles):
     status: str | None = None
     hint: str = ""
     infeasibility: Infeasibility | None = None
+    search: str = "local"
+    other_equilibria: tuple[StaticEquilibrium, ...] = ()
 
     def __post_init__(self) -> None:
         # the invariant "success <=> status ok", whatever built or replaced the result
@@ -195,6 +232,8 @@ class StaticEquilibrium(JointAngles):
         if self.success and status != "ok":
             raise ValueError(f"a successful result cannot have status {status!r}")
         object.__setattr__(self, "status", status)
+        if self.search not in ("local", "global"):
+            raise ValueError(f"search = {self.search!r}: must be 'local' or 'global'")
 
     @property
     def at_limit(self) -> np.ndarray:
@@ -207,14 +246,22 @@ class StaticEquilibrium(JointAngles):
         return self.q
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (degrees, mm, N, N m); what ``serpentail solve --json`` prints."""
+        """JSON-ready summary (degrees, mm, N, N m); what ``serpentail solve --json`` prints.
+
+        Values are kept at full precision (no :data:`PRINT_ZERO_TOL`).  After a global
+        search the dict also has ``"search": "global"`` and ``"other_equilibria"``: a
+        list (possibly empty) of the other equilibria's dicts, each with the same keys
+        (``energy_J``, ``beta_deg``, ``gamma_deg``, ``tensions_N``, ``taut``,
+        ``stability_margin_Nm_per_rad``, ...); after a local solve neither key is
+        present.
+        """
         names = self.design.cable_names
         joints = self.design.joint_names
 
         def finite_or_none(v: float):
             return float(v) if np.isfinite(v) else None
 
-        return {
+        out = {
             "design": self.design.name,
             "success": bool(self.success),
             "status": self.status,
@@ -247,3 +294,7 @@ class StaticEquilibrium(JointAngles):
             "method": self.method,
             "iterations": int(self.nit),
         }
+        if self.search == "global":
+            out["search"] = self.search
+            out["other_equilibria"] = [e.to_dict() for e in self.other_equilibria]
+        return out

@@ -70,6 +70,7 @@ def solve_statics(
     require_stable: bool = True,
     max_saddle_escapes: int = 4,
     method: str = "exact",
+    search: str = "local",
 ) -> StaticEquilibrium:
     """Stable static equilibrium of the tail for commanded cable lengths.
 
@@ -94,6 +95,10 @@ def solve_statics(
         reduction), :func:`serpentail.statics.paper_method.solve_statics_paper`, for comparison;
         its result is checked the same way, and ``require_stable`` and
         ``max_saddle_escapes`` do not apply to it.
+    search : {"local", "global"}
+        ``"local"`` (default): the stable equilibrium this start leads to.  ``"global"``:
+        the lowest-energy stable equilibrium over many starts, the others in
+        ``other_equilibria`` (:func:`serpentail.statics.global_search.solve_global`).
 
     Returns
     -------
@@ -121,6 +126,19 @@ def solve_statics(
     >>> eq.success, eq.stable, round(float(eq.tensions_N[0]), 2)
     (True, True, 14.37)
     """
+    if search == "global":
+        from .global_search import solve_global
+
+        return solve_global(
+            design,
+            lengths_m,
+            initial,
+            local_solve=solve_statics,
+            tolerances=tolerances,
+            method=method,
+        )
+    if search != "local":
+        raise CommandError(f"search = {search!r}: must be 'local' or 'global'")
     if method == "paper":
         from .paper_method import solve_statics_paper
 

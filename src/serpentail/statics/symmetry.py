@@ -19,6 +19,11 @@ removes that freedom by a documented rule (docs/model.md, "Mirror-symmetric answ
    magnitude exceeds :data:`SIDE_THRESHOLD_RAD` is negative.  For ``gamma -> -gamma`` that
    reads: the first clearly non-zero ``gamma`` is positive.
 
+The same rule orients a step off a mirror-symmetric saddle (:func:`oriented_direction`,
+used by MuJoCo's settle nudge), and decides which of two mirror answers a caller keeps
+when its start did not pick a side (:func:`start_picks_no_side`: the sweep's fallback
+solves, MuJoCo settling, the global search's ties).
+
 The symmetries are found numerically once per design (:func:`design_mirrors`), from the
 batched numpy references of the model layer, so the rule needs no case analysis of hole
 angles, spring anchors or masses.
@@ -36,6 +41,7 @@ from ..model.cables import cable_lengths
 from ..model.potential import potential_energy
 
 __all__ = [
+    "DIRECTION_SIGN_TOL",
     "MIRROR_TOL",
     "SIDE_THRESHOLD_RAD",
     "SYMMETRIC_COMMAND_TOL_M",
@@ -44,6 +50,8 @@ __all__ = [
     "canonical_configuration",
     "command_mirrors",
     "design_mirrors",
+    "oriented_direction",
+    "start_picks_no_side",
 ]
 
 #: Relative agreement of lengths and energies that makes a sign flip a symmetry of the
@@ -59,6 +67,10 @@ SYMMETRIC_COMMAND_TOL_M = 1e-10
 SYMMETRIC_Q_TOL_RAD = 1e-7
 #: The side is read off the first odd joint angle larger than this [rad] (about 0.06 mdeg).
 SIDE_THRESHOLD_RAD = 1e-6
+#: A direction's sign is read off its first component larger than this fraction of its
+#: largest one (:func:`oriented_direction`): far above round-off of an eigenvector
+#: (~1e-15), far below a component that matters.
+DIRECTION_SIGN_TOL = 1e-6
 #: Seeded sample configurations on which a candidate symmetry is tested.
 N_SAMPLES = 6
 
@@ -197,3 +209,63 @@ def canonical_configuration(
             q = image
             flipped.append(mirror)
     return q, tuple(flipped)
+
+
+def start_picks_no_side(design: TailDesign, lengths_m: np.ndarray, q0) -> bool:
+    """Tell whether a start leaves the choice between mirror answers to the rule.
+
+    True when the command is symmetric under some mirror of the design and the start
+    ``q0`` (2N,) [rad] is its own mirror image within :data:`SYMMETRIC_Q_TOL_RAD` (or
+    ``q0`` is None: a cold start).  A search from such a start ends on one side or the
+    other by round-off, so the caller applies :func:`canonical_configuration`.  A start
+    on one side (a warm start along a branch) picks that side itself.
+    """
+    mirrors = command_mirrors(design, lengths_m)
+    if not mirrors:
+        return False
+    if q0 is None:
+        return True
+    q0 = np.asarray(q0, dtype=float)
+    return any(np.max(np.abs(m.apply(q0) - q0)) <= SYMMETRIC_Q_TOL_RAD for m in mirrors)
+
+
+def oriented_direction(
+    design: TailDesign, lengths_m: np.ndarray, q: np.ndarray, direction: np.ndarray
+) -> np.ndarray:
+    """Give a direction of negative curvature a sign that does not depend on round-off.
+
+    An eigenvector's sign is arbitrary (it differs between LAPACK builds).  The returned
+    direction is scaled to a largest component of 1 and signed so that its first
+    component (base to tip) above :data:`DIRECTION_SIGN_TOL` is positive.  At a saddle
+    ``q`` that is its own mirror image under a mirror of the command, with ``direction``
+    odd under it (``S d = -d``: the step leaves the mirror plane), the first *odd*
+    component above the tolerance is made positive instead: the step then goes to the
+    side that :func:`canonical_configuration` keeps.
+
+    Parameters
+    ----------
+    design : TailDesign
+    lengths_m : ndarray, shape (C,)
+        The command [m].
+    q : ndarray, shape (2N,)
+        The saddle [rad].
+    direction : ndarray, shape (2N,)
+        A direction of negative curvature (any scale, not all zero).
+
+    Returns
+    -------
+    ndarray, shape (2N,)
+        ``+-direction / max|direction|``.
+    """
+    d = np.asarray(direction, dtype=float)
+    d = d / max(float(np.max(np.abs(d))), 1e-300)
+    q = np.asarray(q, dtype=float)
+    pick = np.ones(d.shape, dtype=bool)
+    for mirror in command_mirrors(design, lengths_m):
+        symmetric = np.max(np.abs(mirror.apply(q) - q)) <= SYMMETRIC_Q_TOL_RAD
+        if symmetric and np.max(np.abs(mirror.apply(d) + d)) <= DIRECTION_SIGN_TOL:
+            pick = mirror.signs < 0
+            break
+    values = d[pick]
+    big = np.flatnonzero(np.abs(values) > DIRECTION_SIGN_TOL)
+    return -d if len(big) and values[big[0]] < 0 else d
