@@ -20,6 +20,8 @@ from serpentail.statics.symmetry import (
     canonical_configuration,
     command_mirrors,
     design_mirrors,
+    oriented_direction,
+    start_picks_no_side,
 )
 
 #: The infeasible, mirror-symmetric command of docs/errors.md [m].
@@ -107,6 +109,8 @@ def reference_report():
 def test_infeasibility_report_is_the_same_under_round_off(paper, reference_report, seed):
     rng = np.random.default_rng(seed)
     lcmd = SYMMETRIC_INFEASIBLE_M * (1 + rng.normal(0.0, 1e-15, 6))
+    if seed % 2:  # the same command with its cables swapped by the mirror
+        lcmd = lcmd[design_mirrors(paper)[0].cable_permutation]
     info = check_feasibility(paper, lcmd, rng.normal(0.0, 1e-12, paper.n_joints))
     assert info is not None
     assert info.cables == reference_report.cables == ("1-1", "1-2", "1-3", "2-1")
@@ -120,3 +124,109 @@ def test_infeasibility_report_is_the_same_under_round_off(paper, reference_repor
     )
     # mirror images swap the shortfalls of 1-2 and 1-3; the rule's side is not symmetric
     assert abs(info.shortfall_m[1] - info.shortfall_m[2]) > 1e-4
+
+
+# ------------------------------------------------- choices made where the input picks no side
+def test_a_direction_gets_the_same_sign_whatever_its_sign_and_round_off(paper):
+    rng = np.random.default_rng(6)
+    q = rng.uniform(-0.3, 0.3, paper.n_joints)
+    lengths = st.cable_lengths(paper, q) + 1e-4  # not symmetric: the generic rule
+    d = rng.normal(size=paper.n_joints)
+    a = oriented_direction(paper, lengths, q, d)
+    b = oriented_direction(paper, lengths, q, -d * (1 + rng.normal(0.0, 1e-15, d.shape)))
+    np.testing.assert_allclose(a, b, atol=1e-14)
+    assert np.max(np.abs(a)) == pytest.approx(1.0) and a[0] > 0
+
+
+def test_a_step_off_a_symmetric_saddle_goes_to_the_side_the_rule_keeps(paper):
+    (mirror,) = design_mirrors(paper)
+    rng = np.random.default_rng(7)
+    q = st.join_angles(rng.uniform(-0.3, 0.3, paper.n_subsegments), 0.0)  # on the plane
+    lengths = st.cable_lengths(paper, q)
+    odd = np.where(mirror.signs < 0, rng.normal(size=paper.n_joints), 0.0)
+    odd[1] = 0.0  # gamma_1 zero: the side is read off gamma_2
+    for sign in (1.0, -1.0):
+        d = oriented_direction(paper, lengths, q, sign * odd)
+        stepped = q + 0.01 * d
+        _, flipped = canonical_configuration(paper, lengths, stepped)
+        assert flipped == ()
+        assert _first_odd_sign(stepped, mirror.signs) > 0
+
+
+def test_only_a_symmetric_start_of_a_symmetric_command_leaves_the_side_to_the_rule(paper):
+    straight = st.straight_cable_lengths(paper)
+    assert start_picks_no_side(paper, straight, None)
+    assert start_picks_no_side(paper, straight, np.zeros(paper.n_joints))
+    one_side = np.zeros(paper.n_joints)
+    one_side[1] = 0.01
+    assert not start_picks_no_side(paper, straight, one_side)
+    lopsided = straight.copy()
+    lopsided[1] -= 1e-4
+    assert not start_picks_no_side(paper, lopsided, None)
+
+
+def _antagonistic(design, b_deg):
+    return st.cable_lengths(design, st.uniform_bend(design, [b_deg, -b_deg], [0.0, 0.0]))
+
+
+@pytest.fixture(scope="module")
+def pitchfork_sweeps():
+    """Antagonistic sweeps across the symmetric pitchfork (planar below ~24 deg).
+
+    With continuation (the branch chosen at the fork is followed) and without (every
+    step a cold solve, each choosing its side by the rule).
+    """
+    paper = st.TailDesign.paper()
+    bends = np.arange(20.0, 29.0, 1.0)
+    cmds = [_antagonistic(paper, b) for b in bends]
+    return paper, bends, {c: st.sweep(paper, cmds, values=bends, continuation=c) for c in (1, 0)}
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_sweep_takes_the_rules_side_at_a_pitchfork(pitchfork_sweeps, seed):
+    paper, bends, references = pitchfork_sweeps
+    continuation = seed < 4
+    reference = references[continuation]
+    (mirror,) = design_mirrors(paper)
+    gamma = np.abs(reference.gamma_deg).max(axis=1)
+    fork = int(np.argmax(gamma > 1e-3))
+    assert 0 < fork and np.all(gamma[:fork] < 1e-6)  # planar, then off the plane
+    sides = [_first_odd_sign(r.q, mirror.signs) for r in reference.results[fork:]]
+    # the rule at the fork; after it, cold solves take the rule's side at every step
+    assert sides[0] > 0 and (continuation or all(v > 0 for v in sides))
+    rng = np.random.default_rng(seed)
+    cmds = []
+    for b in bends:
+        lc = _antagonistic(paper, b) * (1 + rng.normal(0.0, 1e-15, paper.n_cables))
+        cmds.append(lc[mirror.cable_permutation] if seed % 2 else lc)
+    again = st.sweep(paper, cmds, values=bends, continuation=continuation)
+    np.testing.assert_allclose(again.q, reference.q, atol=1e-8)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_mujoco_settles_on_the_rules_side(paper, seed):
+    pytest.importorskip("mujoco")
+    from serpentail.mujoco import settle
+
+    (mirror,) = design_mirrors(paper)
+    rng = np.random.default_rng(seed)
+    lengths = _antagonistic(paper, 30.0) * (1 + rng.normal(0.0, 1e-15, paper.n_cables))
+    if seed % 2:
+        lengths = lengths[mirror.cable_permutation]
+    result = settle(paper, lengths)
+    assert result.success and result.stable, result.message
+    assert _first_odd_sign(result.q, mirror.signs) > 0
+    exact = st.solve_statics(paper, _antagonistic(paper, 30.0), search="global")
+    np.testing.assert_allclose(result.q, exact.q, atol=1e-4)  # MuJoCo's soft constraints
+
+
+def test_solve_text_prints_round_off_as_zero(paper):
+    from serpentail.cli.solve import format_table
+    from serpentail.statics.equilibrium import PRINT_ZERO_TOL, printed
+
+    assert printed(-1.421e-14) == 0.0 and printed(-2 * PRINT_ZERO_TOL) == -2 * PRINT_ZERO_TOL
+    eq = st.solve_statics(paper, st.straight_cable_lengths(paper))
+    assert 0 < abs(eq.base_force_N[1]) < PRINT_ZERO_TOL or eq.base_force_N[1] == 0.0
+    line = next(t for t in format_table(eq).splitlines() if t.startswith("base force"))
+    assert line.split("[")[2].split(",")[1].strip() == "0"  # y: round-off, printed as 0
+    assert "e-1" not in format_table(eq)  # no round-off-sized number anywhere in the text
