@@ -132,6 +132,17 @@ def test_quick_long_sweep_section(quick_report):
     assert "## Long sweep" in proc.stdout
 
 
+def test_quick_global_search_section(quick_report):
+    proc, rep = quick_report
+    gs = rep["global_search"]
+    assert [c["command"] for c in gs["cases"]] == ["straight", "antagonistic 25"]
+    for c in gs["cases"]:
+        assert c["success"] and c["cold_ms"] > 0 and c["global_ms"] > 0
+        assert c["energy_below_cold_J"] >= -1e-9  # never above the cold default
+    assert gs["cases"][1]["equilibria"] == 2  # the mirror pair
+    assert "## Global search" in proc.stdout
+
+
 def test_quick_startup_section(quick_report):
     _, rep = quick_report
     st = rep["startup"]

@@ -2,7 +2,8 @@
 
 :func:`format_report` joins, in order: :func:`format_header` (the cases and the first
 call), :func:`format_methods` (the method table and its notes), :func:`format_startup`,
-:func:`format_scaling`, :func:`format_long_sweep`, :func:`format_agreement`,
+:func:`format_scaling`, :func:`format_long_sweep`, :func:`format_global_search`,
+:func:`format_agreement`,
 :func:`format_failures` and
 :func:`format_machine`; each takes the report of
 :func:`serpentail.bench.run.run_benchmark` and returns a list of lines.
@@ -29,6 +30,7 @@ __all__ = [
     "format_startup",
     "format_scaling",
     "format_long_sweep",
+    "format_global_search",
     "format_agreement",
     "format_failures",
     "format_machine",
@@ -289,6 +291,47 @@ def format_long_sweep(report: dict) -> list[str]:
     return out + [""]
 
 
+def format_global_search(report: dict) -> list[str]:
+    """Format the global-search table: cold and global solves of the paper's tail.
+
+    Parameters
+    ----------
+    report : dict
+        A report of :func:`~serpentail.bench.run.run_benchmark` (no lines without its
+        ``global_search`` section).
+
+    Returns
+    -------
+    list of str
+    """
+    gs = report.get("global_search")
+    if not gs:
+        return []
+    rows = [
+        [
+            c["command"],
+            fmt_ms(c["cold_ms"]),
+            fmt_ms(c["global_ms"]),
+            f"{c['ratio']:.0f}x",
+            str(c["equilibria"]),
+            f"{c['energy_below_cold_J']:.3g}" if c["energy_below_cold_J"] > 1e-9 else "0",
+        ]
+        for c in gs["cases"]
+    ]
+    headers = ["command", "cold ms", "global ms", "global / cold", "equilibria", "dE vs cold J"]
+    out = ["## Global search", "", markdown_table(headers, rows, right=set(range(1, 6))), ""]
+    out.append(
+        bullet(
+            f"solve_statics(..., search='global') on the paper's tail: the cold default, "
+            f"continuation from the straight tail, {gs['n_random']} random starts (seed "
+            f"{gs['seed']}) and mirror images; medians of {gs['repeats']} run(s); "
+            f"equilibria: distinct stable ones found; dE: how much lower the global "
+            f"answer's energy is than the cold default's"
+        )
+    )
+    return out + [""]
+
+
 def _scaling_table(sc: dict) -> str:
     commands = sc.get("commands", list(SCALING_COMMANDS))
     has_bl = any(r["slsqp_fd_ms"] is not None for r in sc["sizes"])
@@ -536,7 +579,7 @@ def format_report(report: dict) -> str:
         Plain text / markdown, the sections in the order of this module's docstring.
     """
     out = format_header(report) + format_methods(report) + format_startup(report)
-    out += format_scaling(report) + format_long_sweep(report)
+    out += format_scaling(report) + format_long_sweep(report) + format_global_search(report)
     out += format_agreement(report) + format_failures(report)
     out += format_machine(report)
     return "\n".join(out)

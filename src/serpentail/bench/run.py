@@ -15,7 +15,9 @@ in the same process:
    --json`` in fresh processes (:mod:`serpentail.bench.startup`);
 6. **scaling**: the paper's tail refined to 2 x 3 ... 2 x 48 subsegments
    (:mod:`serpentail.bench.scaling`);
-7. **agreement**: the largest angle and tension differences between the methods
+7. **global search**: ``solve_statics(..., search="global")`` against a cold solve on a
+   few commands of the paper's tail (:mod:`serpentail.bench.global_search`);
+8. **agreement**: the largest angle and tension differences between the methods
    (:mod:`serpentail.bench.agreement`).
 
 :func:`serpentail.bench.report.format_report` turns the report (a JSON-ready ``dict``)
@@ -45,6 +47,7 @@ from .cases import (
     section5_cases,
     study_cases,
 )
+from .global_search import time_global_search
 from .long_sweep import LONG_SWEEP_STEPS, time_long_sweep
 from .machine import load_average, machine_info
 from .methods import (
@@ -509,6 +512,7 @@ def run_benchmark(
     if config.long_sweep_steps:
         log(f"bench: long sweep, {config.long_sweep_steps} steps to CSV ...")
         report["long_sweep"] = time_long_sweep(config.long_sweep_steps, log)
+    report["global_search"] = time_global_search(config.quick, log=log)
     warm = {"warm sweep()": sweep_results, "warm loop": loop_results}
     others = {"SLSQP-FD": baseline_results, "MuJoCo": mujoco_results}
     agree = _agreements(cases, cold_t.results, shared, shared_cases, shared_cold, warm, others)
