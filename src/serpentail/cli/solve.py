@@ -59,7 +59,10 @@ def run(args: argparse.Namespace) -> int:
 
     design = design_from_args(args)
     lengths = lengths_from_args(design, args)
-    eq = solve_statics(design, lengths, search=args.search)
+    if args.search == "global":
+        eq = solve_statics(design, lengths, search="global")
+    else:
+        eq = solve_statics(design, lengths)
     try:
         require_success(eq)
     except InfeasibleCommandError as exc:
