@@ -322,14 +322,17 @@ def _mirror_ruled(design, lcmd, res: StaticEquilibrium, tolerances, method) -> S
     return image if image.success and image.stable == res.stable and close else res
 
 
-def _rule_at_forks(batch: list[StaticEquilibrium], previous, tolerances) -> list[StaticEquilibrium]:
+def _rule_at_forks(
+    batch: list[StaticEquilibrium], lengths_m: np.ndarray, previous, tolerances
+) -> list[StaticEquilibrium]:
     """Apply the mirror rule where a warm batch left a mirror plane.
 
     A step whose command and warm start are both mirror-symmetric but whose answer is
     not has crossed a symmetric pitchfork, and the compiled Newton iteration chose a
     side by round-off.  The batch is cut after the first such step, and that step is
-    replaced by :func:`_mirror_ruled`.  Vectorised over the batch: a batch without
-    symmetric commands costs one comparison per mirror.
+    replaced by :func:`_mirror_ruled`.  ``lengths_m`` (>= len(batch), C): the batch's
+    commands [m].  Vectorised over the batch: a batch without symmetric commands costs
+    one comparison per mirror.
     """
     if not batch:
         return batch
@@ -337,19 +340,21 @@ def _rule_at_forks(batch: list[StaticEquilibrium], previous, tolerances) -> list
     mirrors = design_mirrors(design)
     if not mirrors:
         return batch
-    lcmds = np.stack([r.commanded_lengths_m for r in batch])
+    lcmds = lengths_m[: len(batch)]
+    sym_cmd = {
+        m.name: np.max(np.abs(lcmds[:, m.cable_permutation] - lcmds), axis=1)
+        <= SYMMETRIC_COMMAND_TOL_M
+        for m in mirrors
+    }
+    if not any(v.any() for v in sym_cmd.values()):
+        return batch  # the common case: no symmetric command in the batch
     qs = np.stack([r.q for r in batch])
     starts = np.vstack([previous.q[None, :], qs[:-1]])
     fork = np.zeros(len(batch), dtype=bool)
     for m in mirrors:
-        sym_cmd = np.max(np.abs(lcmds[:, m.cable_permutation] - lcmds), axis=1)
-        sym_start = np.max(np.abs(m.apply(starts) - starts), axis=1)
-        sym_q = np.max(np.abs(m.apply(qs) - qs), axis=1)
-        fork |= (
-            (sym_cmd <= SYMMETRIC_COMMAND_TOL_M)
-            & (sym_start <= SYMMETRIC_Q_TOL_RAD)
-            & (sym_q > SYMMETRIC_Q_TOL_RAD)
-        )
+        sym_start = np.max(np.abs(m.apply(starts) - starts), axis=1) <= SYMMETRIC_Q_TOL_RAD
+        sym_q = np.max(np.abs(m.apply(qs) - qs), axis=1) <= SYMMETRIC_Q_TOL_RAD
+        fork |= sym_cmd[m.name] & sym_start & ~sym_q
     if not fork.any():
         return batch
     j = int(np.argmax(fork))
@@ -466,7 +471,7 @@ def sweep(
         if continuation and previous is not None and previous.success:
             if method == "exact":  # the batched compiled path, as far as it verifies
                 batch = _warm_batch(design_list, lengths, k, previous, tolerances)
-                batch = _rule_at_forks(batch, previous, tolerances)
+                batch = _rule_at_forks(batch, lengths[k:], previous, tolerances)
                 results.extend(batch)
                 warm_used[k : k + len(batch)] = True
                 k += len(batch)
