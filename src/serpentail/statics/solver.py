@@ -98,7 +98,9 @@ def solve_statics(
     search : {"local", "global"}
         ``"local"`` (default): the stable equilibrium this start leads to.  ``"global"``:
         the lowest-energy stable equilibrium over many starts, the others in
-        ``other_equilibria`` (:func:`serpentail.statics.global_search.solve_global`).
+        ``other_equilibria`` (:func:`serpentail.statics.global_search.solve_global`);
+        ``initial`` is then one more start, and the local solves use the defaults of
+        ``require_stable`` and ``max_saddle_escapes``.
 
     Returns
     -------
