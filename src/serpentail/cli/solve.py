@@ -126,7 +126,7 @@ def format_table(eq: StaticEquilibrium) -> str:
         for h, name in ((0, "beta"), (1, "gamma")):
             m = 2 * i + h
             if eq.stop_sign[m]:
-                stops.append(f"{name} {eq.stop_reactions_Nm[m]:.4g}")
+                stops.append(f"{name} {printed(eq.stop_reactions_Nm[m]):.4g}")
         b, g = round(float(b), 4) + 0.0, round(float(g), 4) + 0.0  # no "-0.0000"
         lines.append(f"{i + 1:>5}  {b:>11.4f}  {g:>11.4f}  {', '.join(stops)}".rstrip())
     lines += [
@@ -142,7 +142,7 @@ def format_table(eq: StaticEquilibrium) -> str:
         strict=True,
     ):
         lines.append(
-            f"{n:>5}  {lc * 1e3:>14.4f}  {path * 1e3:>10.4f}  {t:>11.4f}  "
+            f"{n:>5}  {lc * 1e3:>14.4f}  {path * 1e3:>10.4f}  {round(float(t), 4) + 0.0:>11.4f}  "
             f"{'taut' if taut else 'slack'}"
         )
     vec = lambda v, s=1.0: "[" + ", ".join(f"{printed(x) * s:.4g}" for x in v) + "]"  # noqa: E731
