@@ -45,6 +45,7 @@ from ..design.tail import TailDesign
 from ..errors import CommandError
 from ..model.cables import check_cable_lengths, straight_cable_lengths
 from ..model.kinematic_model import uniform_bend_rad
+from ..progress import Progress
 from .equilibrium import StaticEquilibrium, Tolerances
 from .symmetry import canonical_configuration, design_mirrors
 
@@ -190,6 +191,7 @@ def solve_global(
     seed: int = SEED,
     tolerances: Tolerances | None = None,
     method: str = "exact",
+    progress: bool | None = None,
 ) -> StaticEquilibrium:
     """Lowest-energy stable equilibrium over many starts, and the other ones found.
 
@@ -214,6 +216,9 @@ def solve_global(
         Acceptance thresholds of every local solve.
     method : {"exact"}
         Only the exact statics (the paper's procedure has no energy to compare).
+    progress : bool or None
+        Show a progress bar on stderr (one unit per start, the mirror images as one); by
+        default only on a terminal.
 
     Returns
     -------
@@ -252,11 +257,14 @@ def solve_global(
         return dataclasses.replace(cold, search="global")
     finds = _Finds()
     finds.add(cold)
+    bar = Progress(n_random + 3 + (initial is not None), "global search", progress, unit="starts/s")
     if initial is not None:
         finds.add(local_solve(design, lcmd, initial, tolerances=tol))
     _continuation(local_solve, design, lcmd, tol, finds)
+    bar.update(finds.starts)
     for q0 in random_starts(design, n_random, seed):
         finds.add(local_solve(design, lcmd, q0, tolerances=tol))
+        bar.update(finds.starts)
     group = _mirror_group(design)
     new = list(finds.found)
     for _ in range(MAX_MIRROR_ROUNDS):
@@ -268,6 +276,7 @@ def solve_global(
             if finds.add(res):
                 added.append(res)
         new = added
+    bar.update(bar.total)
     if not finds.found:
         return dataclasses.replace(cold, search="global")
     best, *others = _ordered(design, lcmd, finds.found)
