@@ -1,0 +1,185 @@
+"""The live viewer in a real browser: headless Chromium driven by Playwright.
+
+The page must render the 3-D scene (not a blank canvas), show the paper's baseline
+tension, follow a slider moved with the keyboard, and then show the tensions that
+``serpentail solve --json`` prints for the same command (run as a separate process).
+The latency from each key press to the updated panel (and to the next drawn frame) is
+measured in the page and printed, never asserted: ``pytest tests/test_viewer.py -s``.
+
+Needs viser, playwright (``pip install '.[test]'``) and a system Chromium (Debian:
+``apt-get install chromium``; Playwright's own browser download is not used).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import shutil
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+#: Screenshots go here (results/ is ignored by git).
+ARTEFACTS = ROOT / "results" / "test_viewer"
+#: Chromium's software WebGL: without these flags the headless page is blank.
+CHROMIUM_ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+#: Key presses on the beta_1 slider (step 0.5 deg): beta_1 = 5 deg at the end.
+N_PRESSES = 10
+STEP_DEG = 0.5
+#: A rendered scene has this much pixel spread at least (grey levels, 0-255); a blank
+#: canvas has 0.
+MIN_PIXEL_STD = 5.0
+TIMEOUT_MS = 120_000  # generous: a loaded machine renders software WebGL slowly
+
+
+def _chromium() -> str:
+    path = shutil.which("chromium") or shutil.which("chromium-browser")
+    if path is None:
+        pytest.skip(
+            "no system Chromium: install one with `sudo apt-get install chromium` "
+            "(Debian/Ubuntu) to run the browser test"
+        )
+    return path
+
+
+@pytest.fixture(scope="module")
+def browser():
+    pytest.importorskip("viser", reason="pip install 'serpentail[viewer]'")
+    sync_api = pytest.importorskip(
+        "playwright.sync_api", reason="pip install playwright (plus a system Chromium)"
+    )
+    executable = _chromium()
+    with sync_api.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=executable, headless=True, args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def viewer():
+    from serpentail.viewer import serve
+
+    handle = serve(port=0, designs_dir=ROOT / "designs")
+    yield handle
+    handle.stop()
+
+
+#: The tension table of the panel, read from the page: {cable: (tension text, state)}.
+READ_TABLE = """() => {
+  const out = {};
+  for (const row of document.querySelectorAll('tr')) {
+    const cells = [...row.querySelectorAll('td')].map(c => c.textContent.trim());
+    if (cells.length === 3 && /^\\d+-\\d+$/.test(cells[0])) out[cells[0]] = [cells[1], cells[2]];
+  }
+  return out;
+}"""
+
+#: Timestamps in the page: the key press, the first DOM change that shows the wanted
+#: text, and the next animation frame after it (the scene drawn with the new nodes).
+PROBE = """() => {
+  window.__probe = {want: null, t0: null, t1: null, frame: null};
+  document.addEventListener('keydown', () => { window.__probe.t0 = performance.now(); }, true);
+  new MutationObserver(() => {
+    const p = window.__probe;
+    if (p.want !== null && p.t1 === null && document.body.textContent.includes(p.want)) {
+      p.t1 = performance.now();
+      requestAnimationFrame(() => { p.frame = performance.now(); });
+    }
+  }).observe(document.body, {subtree: true, childList: true, characterData: true});
+}"""
+
+
+def _canvas_std(page) -> float:
+    from PIL import Image
+
+    png = page.locator("canvas").first.screenshot()
+    pixels = np.asarray(Image.open(io.BytesIO(png)).convert("L"), dtype=float)
+    return float(pixels.std())
+
+
+def _cli_solve_json(bend_deg: list[float]) -> dict:
+    """``serpentail solve --json --bend-deg ...`` in a fresh process."""
+    args = [sys.executable, "-m", "serpentail.cli", "solve", "--json", "--bend-deg"]
+    out = subprocess.run(
+        args + [f"{v:g}" for v in bend_deg], capture_output=True, text=True, timeout=600
+    )
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+def test_viewer_in_browser(browser, viewer):
+    page = browser.new_page(viewport={"width": 1280, "height": 800})
+    page.set_default_timeout(TIMEOUT_MS)
+    page.goto(viewer.url)
+    page.wait_for_function(
+        "() => document.body.textContent.includes('tension [N]')", timeout=TIMEOUT_MS
+    )
+    # the baseline of the paper's tail (README: T1-1 = 14.37 N; the paper prints 14.36 N)
+    baseline = page.evaluate(READ_TABLE)
+    assert baseline["1-1"] == ["14.37", "taut"], baseline
+
+    # the 3-D canvas is drawn: software WebGL may take a few frames
+    std = 0.0
+    for _ in range(40):
+        std = _canvas_std(page)
+        if std >= MIN_PIXEL_STD:
+            break
+        page.wait_for_timeout(250)
+    assert std >= MIN_PIXEL_STD, f"blank canvas (pixel std {std:.2f})"
+
+    # move beta_1 with the keyboard, one step per press, timing each update in the page
+    slider = page.get_by_role("slider").first
+    assert slider.get_attribute("aria-valuenow") == "0"
+    slider.focus()
+    page.evaluate(PROBE)
+    to_text_ms, to_frame_ms, to_server_ms, server_ms, to_sent_ms = [], [], [], [], []
+    n = viewer.app.design.n_segments
+    for k in range(1, N_PRESSES + 1):
+        bend = [k * STEP_DEG] + [0.0] * (2 * n - 1)
+        want = "--bend-deg " + " ".join(f"{v:g}" for v in bend)
+        page.evaluate("w => Object.assign(window.__probe, {want: w, t1: null, frame: null})", want)
+        page.keyboard.press("ArrowRight")
+        page.wait_for_function("() => window.__probe.frame !== null", timeout=TIMEOUT_MS)
+        probe = page.evaluate("() => ({...window.__probe, origin: performance.timeOrigin})")
+        to_text_ms.append(probe["t1"] - probe["t0"])
+        to_frame_ms.append(probe["frame"] - probe["t0"])
+        started, ended = viewer.app.timings[-1]  # the server's refresh [s since the epoch]
+        to_server_ms.append(started * 1e3 - probe["origin"] - probe["t0"])
+        server_ms.append((ended - started) * 1e3)
+        to_sent_ms.append(ended * 1e3 - probe["origin"] - probe["t0"])
+    assert slider.get_attribute("aria-valuenow") == f"{N_PRESSES * STEP_DEG:g}"
+
+    # the panel shows what `serpentail solve --json` prints for the same command
+    shown = page.evaluate(READ_TABLE)
+    expected = _cli_solve_json(bend)
+    for name, tension in expected["tensions_N"].items():
+        text, state = shown[name]
+        assert abs(float(text) - tension) <= 0.005 + 1e-9, (name, text, tension)
+        assert state == ("taut" if name in expected["taut"] else "slack"), (name, state)
+
+    # the artefact: a screenshot of the whole page (the notification about software
+    # WebGL closed first)
+    close = page.locator(".mantine-Notification-closeButton")
+    if close.count():
+        close.first.click()
+        page.wait_for_timeout(300)
+    ARTEFACTS.mkdir(parents=True, exist_ok=True)
+    path = ARTEFACTS / "viewer.png"
+    page.screenshot(path=str(path))
+    page.close()
+    med = statistics.median
+    print(f"\nviewer latency, paper's tail, {N_PRESSES} key presses on the beta_1 slider:")
+    for label, values in (
+        ("key press -> server has the new value", to_server_ms),
+        ("server: solve, scene and panel sent", server_ms),
+        ("key press -> new scene and panel sent", to_sent_ms),
+        ("key press -> panel text updated in the page", to_text_ms),
+        ("key press -> next frame drawn", to_frame_ms),
+    ):
+        print(f"  {label:<46} median {med(values):7.1f} ms   max {max(values):7.1f} ms")
+    print(f"viewer screenshot: {path}")
