@@ -61,10 +61,12 @@ def browser():
 
 
 @pytest.fixture(scope="module")
-def viewer():
+def viewer(tmp_path_factory):
     from serpentail.viewer import serve
 
-    handle = serve(port=0, designs_dir=ROOT / "designs")
+    json_path = tmp_path_factory.mktemp("viewer") / "state.json"
+    handle = serve(port=0, designs_dir=ROOT / "designs", json_path=json_path)
+    handle.json_path = json_path
     yield handle
     handle.stop()
 
@@ -162,6 +164,17 @@ def test_viewer_in_browser(browser, viewer):
         assert abs(float(text) - tension) <= 0.005 + 1e-9, (name, text, tension)
         assert state == ("taut" if name in expected["taut"] else "slack"), (name, state)
 
+    # the JSON button writes what `serpentail solve --json` prints (the viewer warm-starts,
+    # the CLI starts cold: the same equilibrium, to rounding)
+    page.get_by_role("button", name="write JSON (as solve --json)").click()
+    page.wait_for_function("() => document.body.textContent.includes('wrote ')")
+    written = json.loads(viewer.json_path.read_text(encoding="utf-8"))
+    assert written.keys() == expected.keys()
+    assert written["taut"] == expected["taut"] and written["status"] == "ok"
+    for name, tension in expected["tensions_N"].items():
+        assert abs(written["tensions_N"][name] - tension) <= 1e-6, name
+    np.testing.assert_allclose(written["beta_deg"], expected["beta_deg"], atol=1e-6)
+
     # the artefact: a screenshot of the whole page (the notification about software
     # WebGL closed first)
     close = page.locator(".mantine-Notification-closeButton")
@@ -183,3 +196,32 @@ def test_viewer_in_browser(browser, viewer):
     ):
         print(f"  {label:<46} median {med(values):7.1f} ms   max {max(values):7.1f} ms")
     print(f"viewer screenshot: {path}")
+
+
+def test_view_command_prints_its_url_and_stops_on_ctrl_c():
+    """``serpentail view --port 0`` serves the page until SIGINT, then exits 0."""
+    pytest.importorskip("viser", reason="pip install 'serpentail[viewer]'")
+    import signal
+    import urllib.request
+
+    with subprocess.Popen(
+        [sys.executable, "-m", "serpentail.cli", "view", "--port", "0"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    ) as proc:
+        try:
+            line = proc.stdout.readline()
+            assert line.startswith("serpentail view: http://127.0.0.1:"), line
+            url = line.split()[2]
+            with urllib.request.urlopen(url, timeout=60) as response:
+                assert response.status == 200
+                assert b"<html" in response.read().lower()
+            proc.send_signal(signal.SIGINT)
+            _, err = proc.communicate(timeout=60)
+            assert proc.returncode == 0, err
+            assert "stopped" in err
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.communicate()

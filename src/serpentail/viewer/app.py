@@ -237,8 +237,8 @@ class _Viewer:
             self.tail_scene = TailScene(self.server, design)
             length = self.tail_scene.length_m
             cam = self.server.initial_camera
-            cam.position = (0.1 * length, -1.25 * length, 0.55 * length)
-            cam.look_at = (-0.1 * length, 0.0, 0.55 * length)
+            cam.position = (0.15 * length, -1.05 * length, 0.42 * length)
+            cam.look_at = (-0.1 * length, 0.0, 0.42 * length)
             cam.up = (1.0, 0.0, 0.0)
             self.quiet = True
             try:
