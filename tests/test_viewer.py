@@ -164,6 +164,16 @@ def test_viewer_in_browser(browser, viewer):
         assert abs(float(text) - tension) <= 0.005 + 1e-9, (name, text, tension)
         assert state == ("taut" if name in expected["taut"] else "slack"), (name, state)
 
+    # the artefact: a screenshot of the whole page (the notification about software
+    # WebGL closed first)
+    close = page.locator(".mantine-Notification-closeButton")
+    if close.count():
+        close.first.click()
+        page.wait_for_timeout(300)
+    ARTEFACTS.mkdir(parents=True, exist_ok=True)
+    path = ARTEFACTS / "viewer.png"
+    page.screenshot(path=str(path))
+
     # the JSON button writes what `serpentail solve --json` prints (the viewer warm-starts,
     # the CLI starts cold: the same equilibrium, to rounding)
     page.get_by_role("button", name="write JSON (as solve --json)").click()
@@ -174,17 +184,8 @@ def test_viewer_in_browser(browser, viewer):
     for name, tension in expected["tensions_N"].items():
         assert abs(written["tensions_N"][name] - tension) <= 1e-6, name
     np.testing.assert_allclose(written["beta_deg"], expected["beta_deg"], atol=1e-6)
-
-    # the artefact: a screenshot of the whole page (the notification about software
-    # WebGL closed first)
-    close = page.locator(".mantine-Notification-closeButton")
-    if close.count():
-        close.first.click()
-        page.wait_for_timeout(300)
-    ARTEFACTS.mkdir(parents=True, exist_ok=True)
-    path = ARTEFACTS / "viewer.png"
-    page.screenshot(path=str(path))
     page.close()
+
     med = statistics.median
     print(f"\nviewer latency, paper's tail, {N_PRESSES} key presses on the beta_1 slider:")
     for label, values in (

@@ -223,6 +223,7 @@ class TailScene:
                 batched_positions=positions,
                 batched_colors=colors,
                 opacity=opacity,
+                lod="off",
                 cast_shadow=False,
                 receive_shadow=False,
             ),
@@ -240,7 +241,6 @@ class TailScene:
             desc.disk_center_m,
             wxyz_from_matrix(desc.disk2base),
             colors,
-            opacity=0.75,
         )
         links = polyline_segments(desc.link_polyline_m)
         self._lines("/tail/links", links, LINK_COLOR, 2.5 * self.line_m)
