@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import shutil
 import statistics
 import subprocess
@@ -26,8 +27,11 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 #: Screenshots go here (results/ is ignored by git).
 ARTEFACTS = ROOT / "results" / "test_viewer"
-#: Chromium's software WebGL: without these flags the headless page is blank.
-CHROMIUM_ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+#: Chromium's software WebGL: without these flags the headless page is blank.  The
+#: variable SERPENTAIL_CHROMIUM_ARGS replaces them (e.g. to time a GPU-backed browser).
+CHROMIUM_ARGS = os.environ.get(
+    "SERPENTAIL_CHROMIUM_ARGS", "--use-angle=swiftshader --enable-unsafe-swiftshader"
+).split()
 #: Key presses on the beta_1 slider (step 0.5 deg): beta_1 = 5 deg at the end.
 N_PRESSES = 10
 STEP_DEG = 0.5
@@ -226,3 +230,48 @@ def test_view_command_prints_its_url_and_stops_on_ctrl_c():
             if proc.poll() is None:
                 proc.kill()
                 proc.communicate()
+
+
+def test_controls_without_a_browser(tmp_path):
+    """Every control's server side: cable mode, an infeasible command and its nearest
+    feasible one, the design menu, a bad design file, the JSON button, straight."""
+    pytest.importorskip("viser", reason="pip install 'serpentail[viewer]'")
+    import serpentail as st
+    from serpentail.viewer import serve
+
+    handle = serve(port=0, designs_dir=ROOT / "designs", json_path=tmp_path / "s.json")
+    app = handle.app
+    try:
+        app.beta[0].value = 6.0  # a callback solves at once (server side)
+        bent = app.state.scene
+        assert bent.success and bent.cli == "--bend-deg 6 0 0 0"
+        # cable mode starts at the bend's own lengths (to the 0.1 mm slider step)
+        app.direct.value = True
+        assert all(s.visible for s in app.offsets) and not any(s.visible for s in app.beta)
+        lengths = app.state.scene.command.lengths_m(app.design)
+        np.testing.assert_allclose(lengths, bent.equilibrium.commanded_lengths_m, atol=0.5e-4)
+        # two cables of segment 1 shortened together: infeasible, the nearest command helps
+        app.offsets[0].value = -60.0
+        app.offsets[1].value = -60.0
+        bad = app.state.scene
+        assert not bad.success and bad.status == "infeasible"
+        assert app.nearest_button.visible and "NO EQUILIBRIUM" in app.panel.content
+        app._apply_nearest()
+        assert app.state.scene.success and not app.nearest_button.visible
+        # the JSON button writes solve --json's object
+        app._write_json(None)
+        written = json.loads((tmp_path / "s.json").read_text(encoding="utf-8"))
+        assert written == json.loads(json.dumps(app.state.scene.equilibrium.to_dict()))
+        # a bad design file says why and keeps the design
+        app._load_path(tmp_path / "missing.toml")
+        assert "not loaded" in app.design_note.content
+        # the design menu: designs/paper.toml, then back to straight
+        app.design_choice.value = "paper.toml"
+        assert app.design == st.TailDesign.from_toml(ROOT / "designs" / "paper.toml")
+        assert not app.direct.value and app.state.scene.success
+        app.beta[1].value = -4.0
+        app._reset()
+        assert app.state.scene.cli == "--bend-deg 0 0 0 0"
+        assert f"| 1-1 | {app.state.scene.tensions_N[0]:.2f} | taut |" in app.panel.content
+    finally:
+        handle.stop()
