@@ -14,9 +14,12 @@ Quick start::
     xml = stmj.to_mjcf(design, lengths)          # the tail as MJCF text
     model, data = stmj.load_model(design, lengths)  # compiled MuJoCo model
     eq = stmj.settle(design, lengths)            # MuJoCo's equilibrium (StaticEquilibrium)
+    prof = stmj.named_profile(design, "sine", st.straight_cable_lengths(design), lengths)
+    traj = stmj.simulate(design, prof)           # dynamics: loads on the robot in time
 """
 
 from ._import import MujocoNotInstalledError
+from .free_mount import FreeMount
 from .mjcf import (
     BodyInertias,
     SimulationOptions,
@@ -41,28 +44,39 @@ from .model import (
     tail_index,
     tendon_jacobian,
 )
+from .profiles import PROFILES, CommandProfile, as_profile, named_profile
 from .settling import MUJOCO_TOLERANCES, SettleOptions, settle, settling_options
+from .simulate import dynamics_options, simulate
+from .trajectory import Trajectory
 
 __all__ = [
     "BodyInertias",
+    "CommandProfile",
     "ConstraintForces",
+    "FreeMount",
     "MUJOCO_TOLERANCES",
     "MujocoNotInstalledError",
+    "PROFILES",
     "SettleOptions",
     "SimulationOptions",
     "TailIndex",
+    "Trajectory",
+    "as_profile",
     "balance_residual",
     "base_wrench",
     "body_inertias",
     "cable_tendon_name",
     "constraint_forces",
     "disk_body_name",
+    "dynamics_options",
     "hole_site_name",
     "joint_body_name",
     "load_model",
+    "named_profile",
     "set_cable_lengths",
     "settle",
     "settling_options",
+    "simulate",
     "spring_anchor_local_m",
     "spring_name",
     "spring_rest_lengths_m",

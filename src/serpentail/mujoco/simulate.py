@@ -1,0 +1,323 @@
+"""Dynamics in MuJoCo: move the cable commands in time and record what the robot feels.
+
+:func:`simulate` starts the tail at rest in the exact static equilibrium of the start
+command (:func:`serpentail.solve_statics`), loaded into MuJoCo so that MuJoCo is at rest
+there too, then lets MuJoCo step (``mj_step``) while the cable commands (the upper
+length limits of the cable tendons) follow a :class:`~serpentail.mujoco.profiles.CommandProfile`.
+Every quantity is read from MuJoCo's sensors after each step; serpentail integrates
+nothing.  See ``docs/dynamics.md``.
+
+Loading the static start
+------------------------
+MuJoCo's cable limits are soft: a limit pulls only when it is violated, with a force that
+grows with the violation.  At the exact static angles a taut cable is exactly at its
+commanded length, so MuJoCo would see no violation and no tension, and the tail would
+sag into MuJoCo's own rest state (a settling transient).  Instead every taut cable's
+limit is set shorter than the command by the stretch ``s_c`` at which MuJoCo's limit
+force at rest (``efc_aref / efc_R``, velocity zero) equals the static tension; likewise
+a joint on a stop gets its stop moved by the penetration that carries the static
+reaction.  MuJoCo's acceleration at ``t = 0`` is then zero up to the static solution's
+own residual.  The offsets stay for the whole run (the command moves the limit by the
+commanded amount), so a cable behaves like a slightly elastic cable whose unstretched
+length was set to carry its start tension at its commanded length.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..design.tail import TailDesign
+from ..errors import CommandError, SolverError
+from ..model.cables import check_cable_lengths
+from ..progress import Progress
+from ..statics.solver import solve_statics
+from ._import import require_mujoco
+from .free_mount import FreeMount, SensorLayout, dynamics_mjcf, sensor_layout
+from .mjcf import SimulationOptions
+from .model import TailIndex, tail_index
+from .profiles import as_profile
+from .trajectory import Trajectory, build_trajectory
+
+__all__ = [
+    "PROGRESS_MIN_STEPS",
+    "DEFAULT_SETTLE_S",
+    "dynamics_options",
+    "simulate",
+]
+
+#: Simulations of at least this many MuJoCo steps show a progress bar on a terminal
+#: (about a second of wall time on the paper's tail).
+PROGRESS_MIN_STEPS = 20_000
+#: Simulated time after a profile's active part, when no duration is given [s]: long
+#: enough for the default joint damping to bring the paper's tail close to rest.
+DEFAULT_SETTLE_S = 1.0
+#: Iterations of the start's offset computation (each one MuJoCo ``mj_forward``).
+_OFFSET_ITERATIONS = 8
+
+
+def dynamics_options(design: TailDesign) -> SimulationOptions:
+    """Return the default :class:`SimulationOptions` of :func:`simulate` for ``design``.
+
+    From the design's ``[dynamics]`` table (``design.dynamics``) when it has one, else
+    from :class:`~serpentail.design.dynamics.DynamicsParameters`'s defaults, with MuJoCo's
+    semi-implicit ``Euler`` integrator and explicit joint damping (``docs/dynamics.md``).
+    """
+    from ..design.dynamics import DynamicsParameters
+
+    par = getattr(design, "dynamics", None) or DynamicsParameters()
+    d = par.cable_impedance
+    tc = par.cable_time_constant_s
+    return SimulationOptions(
+        timestep_s=par.timestep_s,
+        joint_damping_Nms_per_rad=par.joint_damping_Nms_per_rad,
+        solref=None if tc is None else (tc, 1.0),
+        solimp=(d, d, 0.001, 0.5, 2.0),
+        integrator="Euler",
+        joint_friction_Nm=par.joint_friction_Nm,
+        disk_inertia_radius_m=par.disk_inertia_radius_m,
+    )
+
+
+@dataclass
+class _Sim:
+    model: object
+    data: object
+    index: TailIndex
+    layout: SensorLayout
+    cable_offset_m: np.ndarray
+    stop_offset_rad: np.ndarray
+
+
+def _build(design, start_m, options, mount, gravity: bool) -> _Sim:
+    mujoco = require_mujoco()
+    xml = dynamics_mjcf(design, start_m, options=options, mount=mount)
+    model = mujoco.MjModel.from_xml_string(xml)
+    if not gravity:
+        model.opt.gravity[:] = 0.0
+    model.opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
+    if options.integrator.lower() == "euler":
+        # explicit joint damping: data.qacc is then exactly the acceleration that the
+        # integrator applies, so the reported loads obey Newton's law along the path
+        model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_EULERDAMP)
+    data = mujoco.MjData(model)
+    idx = tail_index(model, design)
+    layout = sensor_layout(design, mount is not None)
+    if model.nsensordata != layout.size:  # pragma: no cover - sensor_layout's bookkeeping
+        raise RuntimeError("sensor layout mismatch")
+    zeros_c, zeros_j = np.zeros(design.n_cables), np.zeros(design.n_joints)
+    return _Sim(model, data, idx, layout, zeros_c, zeros_j)
+
+
+def _limit_rows(mujoco, data, kind, ids) -> dict[int, int]:
+    n = int(data.nefc)
+    types, efc_id = np.asarray(data.efc_type[:n]), np.asarray(data.efc_id[:n])
+    return {int(efc_id[r]): r for r in range(n) if types[r] == kind and int(efc_id[r]) in ids}
+
+
+def _load_static_start(sim: _Sim, design: TailDesign, eq) -> None:
+    """Put MuJoCo at rest at ``eq`` with the limit offsets of the module docstring."""
+    mujoco = require_mujoco()
+    model, data, idx = sim.model, sim.data, sim.index
+    data.qpos[idx.qpos] = eq.q
+    data.qvel[:] = 0.0
+    cable_ids = {int(t): c for c, t in enumerate(idx.cable_tendons)}
+    joint_ids = {int(j): m for m, j in enumerate(idx.joint_ids)}
+    taut = [c for c in range(design.n_cables) if eq.taut[c] and eq.tensions_N[c] > 0]
+    stops = [m for m in range(design.n_joints) if eq.stop_sign[m] and eq.stop_reactions_Nm[m] > 0]
+    cable_len = np.asarray(eq.commanded_lengths_m, dtype=float)
+    s_cable = np.full(design.n_cables, 1e-9)
+    s_stop = np.full(design.n_joints, 1e-9)
+    jnt_range0 = np.array(model.jnt_range[idx.joint_ids])
+    kinds = mujoco.mjtConstraint
+    for _ in range(_OFFSET_ITERATIONS):
+        for c in range(design.n_cables):
+            off = s_cable[c] if c in taut else 0.0
+            model.tendon_range[idx.cable_tendons[c], 1] = cable_len[c] - off
+        for m in stops:
+            side = 1 if eq.stop_sign[m] > 0 else 0
+            shift = -s_stop[m] if side == 1 else s_stop[m]
+            model.jnt_range[idx.joint_ids[m], side] = jnt_range0[m, side] + shift
+        mujoco.mj_forward(model, data)
+        rows_c = _limit_rows(mujoco, data, kinds.mjCNSTR_LIMIT_TENDON, cable_ids)
+        rows_j = _limit_rows(mujoco, data, kinds.mjCNSTR_LIMIT_JOINT, joint_ids)
+        worst = 0.0
+        for targets, rows, ids, s, want in (
+            (taut, rows_c, idx.cable_tendons, s_cable, eq.tensions_N),
+            (stops, rows_j, idx.joint_ids, s_stop, eq.stop_reactions_Nm),
+        ):
+            for k in targets:
+                r = rows.get(int(ids[k]))
+                if r is None:  # not active yet: stretch more
+                    s[k] *= 10.0
+                    worst = np.inf
+                    continue
+                f = float(data.efc_aref[r] / data.efc_R[r])  # limit force at rest
+                worst = max(worst, abs(f - want[k]) / max(want[k], 1e-12))
+                s[k] *= want[k] / f
+        if worst < 1e-12:
+            break
+    sim.cable_offset_m = np.where(np.isin(np.arange(design.n_cables), taut), s_cable, 0.0)
+    sim.stop_offset_rad = np.where(np.isin(np.arange(design.n_joints), stops), s_stop, 0.0)
+    mujoco.mj_forward(model, data)
+
+
+def _steps(duration_s: float, dt: float, sample_s: float) -> tuple[int, int]:
+    every = int(round(sample_s / dt))
+    if every < 1 or abs(every * dt - sample_s) > 1e-9 * max(sample_s, dt):
+        raise CommandError(
+            f"sample = {sample_s * 1e3:g} ms: must be a whole multiple of the time step "
+            f"({dt * 1e3:g} ms)"
+        )
+    return int(round(duration_s / dt)), every
+
+
+def _run(sim: _Sim, commands: np.ndarray, n_steps: int, every: int, progress):
+    """Step MuJoCo ``n_steps`` times; record the sensors of every ``every``-th state."""
+    mujoco = require_mujoco()
+    model, data = sim.model, sim.data
+    n_samples = n_steps // every + 1
+    sens = np.empty((n_samples, sim.layout.size))
+    energy = np.empty((n_samples, 2))
+    changed = np.ones(n_steps + 1, dtype=bool)
+    changed[1:] = np.any(commands[1:] != commands[:-1], axis=1)
+    cables = sim.index.cable_tendons
+    ranges = model.tendon_range
+    bar = Progress(n_steps, "simulate", progress, min_total=PROGRESS_MIN_STEPS, unit="steps/s")
+    chunk = max(1000, n_steps // 100)
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    for k in range(n_steps):
+        if changed[k]:
+            ranges[cables, 1] = commands[k]
+        mujoco.mj_step(model, data)  # sensors and energy of the state before the step
+        if k % every == 0:
+            sens[k // every] = data.sensordata
+            energy[k // every] = data.energy
+        if k % chunk == 0:
+            bar.update(k)
+    ranges[cables, 1] = commands[n_steps]
+    mujoco.mj_forward(model, data)
+    if n_steps % every == 0:
+        sens[-1], energy[-1] = data.sensordata, data.energy
+    wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
+    bar.update(n_steps)
+    if not np.all(np.isfinite(sens)):
+        raise SolverError(
+            "simulate: MuJoCo's state became non-finite (the simulation diverged); use a "
+            "smaller time step or softer cable limits"
+        )
+    return sens, energy, wall, cpu
+
+
+def simulate(
+    design: TailDesign,
+    commands,
+    *,
+    duration_s: float | None = None,
+    sample_s: float = 1e-3,
+    options: SimulationOptions | None = None,
+    mount: FreeMount | None = None,
+    gravity: bool = True,
+    progress: bool | None = None,
+) -> Trajectory:
+    """Simulate the tail in MuJoCo while its cable commands change with time.
+
+    Parameters
+    ----------
+    design : TailDesign
+    commands : CommandProfile, callable, (times_s, lengths_m) or array_like (C,)
+        The cable commands [m] against time [s]: a profile from
+        :func:`~serpentail.mujoco.profiles.named_profile` (ramp, step, sine), a function
+        ``t -> lengths (C,)``, a table ``(times (n,), lengths (n, C))`` (linear in time),
+        or one command held fixed.  The tail starts at rest in the static equilibrium of
+        the command at ``t = 0``.
+    duration_s : float, optional
+        Simulated time [s], >= 0.  Default: the profile's active time plus
+        :data:`DEFAULT_SETTLE_S`.
+    sample_s : float
+        Time between two recorded rows [s] (default 1 ms), a multiple of the time step.
+    options : SimulationOptions, optional
+        Time step, joint damping, cable-limit softness, integrator; default
+        :func:`dynamics_options` (the design's ``[dynamics]`` table or its defaults).
+    mount : FreeMount, optional
+        None (default): the base is fixed to the world.  A :class:`FreeMount`: the base
+        sits on a free rigid body (the robot's torso), released at rest at ``t = 0``.
+    gravity : bool
+        False: no gravity (a maneuver in flight); the start is then the equilibrium
+        without gravity.
+    progress : bool, optional
+        Show a progress bar on stderr (default: on a terminal, for long runs).
+
+    Returns
+    -------
+    Trajectory
+        Samples of angles, tensions, base loads, COM and tip (and the body's attitude for
+        a free mount), the start, end and final states, and the assumptions used.
+
+    Raises
+    ------
+    CommandError
+        Bad commands, a negative duration, a sample that is no multiple of the step.
+    SolverError
+        No static equilibrium at the start command, or a diverged simulation.
+
+    Examples
+    --------
+    >>> import serpentail as st
+    >>> from serpentail.mujoco import named_profile, simulate
+    >>> d = st.TailDesign.paper()
+    >>> target = st.cable_lengths(d, st.uniform_bend(d, [0, 0], [10, 10]))
+    >>> prof = named_profile(d, "ramp", st.straight_cable_lengths(d), target, ramp_s=0.1)
+    >>> traj = simulate(d, prof, duration_s=0.2)
+    >>> traj.t_s.shape, round(float(traj.t_s[-1]), 3)
+    ((201,), 0.2)
+    """
+    if not gravity:
+        design = design.replace(gravity_m_s2=0.0)
+    profile = as_profile(design, commands)
+    opt = options or dynamics_options(design)
+    if duration_s is None:
+        duration_s = profile.active_s + DEFAULT_SETTLE_S
+    duration = _duration(duration_s)
+    n_steps, every = _steps(duration, opt.timestep_s, float(sample_s))
+    start = solve_statics(design, profile.start_m)
+    if not start.success:
+        raise SolverError(f"simulate: no static equilibrium at the start command: {start.message}")
+    sim = _build(design, profile.start_m, opt, mount, gravity)
+    _load_static_start(sim, design, start)
+    t_steps = opt.timestep_s * np.arange(n_steps + 1)
+    lengths = profile.lengths_at(t_steps)
+    for row in (lengths[0], lengths[-1]):
+        check_cable_lengths(design, row)
+    commands_m = lengths - sim.cable_offset_m
+    sens, energy, wall, cpu = _run(sim, commands_m, n_steps, every, progress)
+    end = solve_statics(design, lengths[-1], initial=start)
+    return build_trajectory(
+        design=design,
+        profile=profile,
+        options=opt,
+        mount=mount,
+        gravity=gravity,
+        sim=sim,
+        t_s=t_steps[::every],
+        commanded_m=lengths[::every],
+        sensors=sens,
+        energy=energy,
+        start=start,
+        end=end,
+        wall_s=wall,
+        cpu_s=cpu,
+        n_steps=n_steps,
+    )
+
+
+def _duration(value) -> float:
+    try:
+        d = float(value)
+    except (TypeError, ValueError):
+        raise CommandError(f"duration = {value!r}: must be a number of seconds >= 0") from None
+    if not np.isfinite(d) or d < 0:
+        raise CommandError(f"duration = {value!r} s: must be a finite number >= 0")
+    return d
