@@ -1,0 +1,188 @@
+"""Dynamics in MuJoCo (serpentail.mujoco.simulate), checked against physics.
+
+The tail starts at rest in the exact static equilibrium; a slow ramp ends at the exact
+statics; the reported base force obeys Newton's second law for the tail's COM (from
+finite differences of the CSV); a free body in flight keeps the angular momentum and
+turns opposite to the tail; energy is not created while the commands are held; a fast
+swing loads the robot more than the statics say.  Skipped without MuJoCo.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import json
+
+import numpy as np
+import pytest
+
+import serpentail as st
+
+pytest.importorskip("mujoco")
+from serpentail import mujoco as stmj  # noqa: E402
+from serpentail.cli.app import main  # noqa: E402
+
+DESIGN = st.TailDesign.paper()
+STRAIGHT = st.straight_cable_lengths(DESIGN)
+
+
+def _lengths(beta_deg, gamma_deg):
+    return st.cable_lengths(DESIGN, st.uniform_bend(DESIGN, beta_deg, gamma_deg))
+
+
+def _undamped(**changes):
+    opt = stmj.dynamics_options(DESIGN)
+    return dataclasses.replace(opt, joint_damping_Nms_per_rad=0.0, **changes)
+
+
+def test_the_start_is_the_exact_static_equilibrium_at_rest():
+    held = stmj.named_profile(DESIGN, "step", STRAIGHT, STRAIGHT)
+    traj = stmj.simulate(DESIGN, held, duration_s=0.5)
+    assert np.max(np.abs(np.degrees(traj.q_rad - traj.start.q))) < 1e-8
+    assert np.max(np.abs(traj.tensions_N - traj.start.tensions_N)) < 1e-8
+    assert np.allclose(traj.base_force_N, traj.start.base_force_N, atol=1e-9)
+    assert np.allclose(traj.base_moment_Nm, traj.start.base_moment_Nm, atol=1e-9)
+    assert np.allclose(traj.com_m, traj.start.com_m, atol=1e-12)
+    assert np.allclose(traj.tip_m, traj.start.tip_position_m, atol=1e-12)
+    assert traj.settled and traj.final.success
+
+
+def test_a_slow_ramp_ends_at_the_exact_statics():
+    # Section 5, parallel bending: the kinematic command beta_1..6 = 30 deg
+    q = np.zeros(DESIGN.n_joints)
+    q[0::2] = np.radians(30.0)
+    target = st.cable_lengths(DESIGN, q)
+    ramp = stmj.named_profile(DESIGN, "ramp", STRAIGHT, target, ramp_s=5.0)
+    traj = stmj.simulate(DESIGN, ramp, duration_s=6.0)
+    exact = st.solve_statics(DESIGN, target)
+    assert exact.success
+    assert np.max(np.abs(np.degrees(traj.q_rad[-1] - exact.q))) < 0.01
+    assert np.max(np.abs(traj.tensions_N[-1] - exact.tensions_N)) < 0.01
+    assert traj.settled
+
+
+def _csv_columns(traj):
+    text = traj.to_csv()
+    return np.genfromtxt(io.StringIO(text), delimiter=",", names=True)
+
+
+def test_base_force_is_newtons_second_law_for_the_tails_com():
+    target = _lengths([0, 0], [10, 10])
+    sine = stmj.named_profile(DESIGN, "sine", STRAIGHT, target, period_s=1.0)
+    traj = stmj.simulate(DESIGN, sine, duration_s=1.0)
+    data = _csv_columns(traj)
+    com = np.stack([data[f"com_{a}_mm"] for a in "xyz"], axis=1) * 1e-3
+    force = np.stack([data[f"base_force_{a}_N"] for a in "xyz"], axis=1)
+    dt = data["t_s"][1] - data["t_s"][0]
+    acc = (com[2:] - 2 * com[1:-1] + com[:-2]) / dt**2
+    mass = float(DESIGN.arrays.disk_mass_kg.sum() + DESIGN.arrays.joint_center_mass_kg.sum())
+    gravity = np.array([-DESIGN.gravity_m_s2, 0.0, 0.0])
+    newton = mass * (gravity - acc)
+    peak = np.max(np.abs(force))
+    assert np.max(np.abs(force - traj.start.base_force_N)) > 1.0  # it is dynamic
+    assert np.max(np.abs(newton - force[1:-1])) < 0.02 * peak
+
+
+def test_free_body_in_flight_keeps_angular_momentum_and_turns_against_the_tail():
+    target = _lengths([0, 0], [5, 5])
+    sine = stmj.named_profile(DESIGN, "sine", STRAIGHT, target, period_s=1.0)
+    opt = _undamped(integrator="RK4", timestep_s=2.5e-4)
+    traj = stmj.simulate(
+        DESIGN, sine, duration_s=0.5, options=opt, mount=stmj.FreeMount(), gravity=False,
+        sample_s=1e-3,
+    )  # fmt: skip
+    assert np.all(traj.angular_momentum[0] == 0.0)
+    # measured 3.5e-4 at this step (it shrinks with the step: 2.5e-3 at 1 ms)
+    assert traj.angular_momentum_drift() < 1e-3
+    # the tail swings about the vertical (x) one way, the body the other way
+    tail_yaw = np.arctan2(-traj.tip_m[:, 1], traj.tip_m[:, 2])
+    k = int(np.argmax(np.abs(tail_yaw)))
+    body_yaw = traj.body_rpy_rad[k, 2]
+    assert abs(tail_yaw[k]) > np.radians(2.0)
+    assert np.sign(body_yaw) == -np.sign(tail_yaw[k])
+
+
+def test_energy_is_not_created_while_the_commands_are_held():
+    release = STRAIGHT.copy()
+    release[0] += 1e-3  # cable 1-1 released by 1 mm at t = 0: the tail falls and swings
+    step = stmj.named_profile(DESIGN, "step", STRAIGHT, release)
+    traj = stmj.simulate(DESIGN, step, duration_s=2.0, options=_undamped())
+    energy = traj.energy_J.sum(axis=1)
+    kinetic = traj.energy_J[:, 1].max()
+    assert kinetic > 1e-3
+    # the springs, gravity and the free motion conserve energy; cable-limit impacts
+    # (soft constraints) only remove it: never more than at the start
+    assert np.max(energy) - energy[0] < 0.01 * kinetic
+
+
+def test_a_fast_swing_loads_the_robot_more_than_the_statics():
+    target = _lengths([0, 0], [15, 15])
+    sine = stmj.named_profile(DESIGN, "sine", STRAIGHT, target, period_s=0.5)
+    traj = stmj.simulate(DESIGN, sine, duration_s=0.5)
+    static_peak = max(
+        np.linalg.norm(traj.start.base_moment_Nm), np.linalg.norm(traj.end.base_moment_Nm)
+    )
+    assert np.max(np.linalg.norm(traj.base_moment_Nm, axis=1)) > 1.5 * static_peak
+
+
+def test_csv_header_and_json_keys(tmp_path, capsys):
+    out = tmp_path / "sim.csv"
+    code = main(
+        ["simulate", "--bend-deg", "0", "0", "5", "5", "--ramp-s", "0.05", "--duration-s",
+         "0.1", "--sample-ms", "2", "--csv", str(out), "--json", "--mount", "free",
+         "--no-gravity"]
+    )  # fmt: skip
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    header = out.read_text().splitlines()[0].split(",")
+    names = DESIGN.joint_names
+    expected = ["t_s"] + [f"{n}_deg" for n in names] + [f"T_{c}_N" for c in DESIGN.cable_names]
+    expected += [f"base_force_{a}_N" for a in "xyz"] + [f"base_moment_{a}_Nm" for a in "xyz"]
+    expected += [f"com_{a}_mm" for a in "xyz"] + [f"tip_{a}_mm" for a in "xyz"]
+    expected += ["roll_deg", "pitch_deg", "yaw_deg"] + [f"omega_{a}_deg_s" for a in "xyz"]
+    assert header == expected
+    assert len(out.read_text().splitlines()) == 1 + 51
+    for key in ("beta_deg", "gamma_deg", "tensions_N", "taut", "at_limit", "base_force_N"):
+        assert key in summary
+    for key in ("peak_base_force_N", "peak_base_moment_Nm", "settled", "realtime_factor"):
+        assert key in summary
+    assert set(summary["body_rotation_deg"]) == {"roll", "pitch", "yaw"}
+    assert set(summary["peak_base_force_N"]["x"]) == {"value", "t_s"}
+    assert summary["assumptions"]["gravity_m_s2"] == 0.0
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["--profile", "square"], "--profile square"),
+        (["--duration-s", "-1"], "--duration-s"),
+        (["--ramp-s", "0"], "--ramp-s"),
+        (["--csv", "x.csv", "--columns", "t_s", "speed_mm_s"], "speed_mm_s"),
+        (["--sample-ms", "1.5"], "multiple"),
+        (["--body-mass-kg", "2"], "--mount free"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_code_2(args, words, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code = main(["simulate", "--bend-deg", "0", "0", "5", "5", "--duration-s", "0.01", *args])
+    err = capsys.readouterr().err.strip()
+    assert code == 2
+    assert len(err.splitlines()) == 1 and words in err
+
+
+def test_python_callables_and_tables_are_commands():
+    target = _lengths([0, 0], [5, 5])
+
+    def command(t):
+        return STRAIGHT + min(t / 0.1, 1.0) * (target - STRAIGHT)
+
+    a = stmj.simulate(DESIGN, command, duration_s=0.2)
+    b = stmj.simulate(DESIGN, ([0.0, 0.1], np.stack([STRAIGHT, target])), duration_s=0.2)
+    c = stmj.simulate(
+        DESIGN, stmj.named_profile(DESIGN, "ramp", STRAIGHT, target, ramp_s=0.1), duration_s=0.2
+    )
+    assert np.allclose(a.q_rad, c.q_rad, atol=1e-9) and np.allclose(b.q_rad, c.q_rad, atol=1e-9)
+    with pytest.raises(st.errors.CommandError, match="strictly increasing"):
+        stmj.simulate(DESIGN, ([0.1, 0.1], np.stack([STRAIGHT, target])))
+    with pytest.raises(st.errors.CommandError, match="duration"):
+        stmj.simulate(DESIGN, command, duration_s=-0.5)
