@@ -29,6 +29,7 @@ __all__ = [
     "format_startup",
     "format_scaling",
     "format_long_sweep",
+    "format_dynamics",
     "format_agreement",
     "format_failures",
     "format_machine",
@@ -289,6 +290,36 @@ def format_long_sweep(report: dict) -> list[str]:
     return out + [""]
 
 
+def format_dynamics(report: dict) -> list[str]:
+    """Format the dynamics rows: real-time factors of ``serpentail.mujoco.simulate``."""
+    dyn = report.get("dynamics")
+    if not dyn:
+        return []
+    if "skipped" in dyn:
+        return ["## Dynamics", "", f"MuJoCo: skipped ({dyn['skipped']})", ""]
+    rows = [
+        [
+            f"2 x {r['subsegments']}",
+            f"{r['timestep_ms']:g}",
+            str(r["steps"]),
+            f"{r['wall_s'] * 1e3:.0f}",
+            f"{r['realtime_factor_wall']:.0f}x",
+            f"{r['realtime_factor_cpu']:.0f}x",
+        ]
+        for r in dyn["rows"]
+    ]
+    headers = ["tail", "step ms", "MuJoCo steps", "wall ms", "real time (wall)", "real time (CPU)"]
+    out = ["## Dynamics", "", markdown_table(headers, rows, right={1, 2, 3, 4, 5}), ""]
+    out.append(
+        bullet(
+            f"serpentail.mujoco.simulate: a sideways swing (one 1 s sine period to gamma = "
+            f"10 deg), {dyn['duration_s']:g} s simulated, 1 ms samples; the best of "
+            f"the runs; target >= {dyn['target_rtf']:g}x real time for the paper's tail"
+        )
+    )
+    return out + [""]
+
+
 def _scaling_table(sc: dict) -> str:
     commands = sc.get("commands", list(SCALING_COMMANDS))
     has_bl = any(r["slsqp_fd_ms"] is not None for r in sc["sizes"])
@@ -536,7 +567,7 @@ def format_report(report: dict) -> str:
         Plain text / markdown, the sections in the order of this module's docstring.
     """
     out = format_header(report) + format_methods(report) + format_startup(report)
-    out += format_scaling(report) + format_long_sweep(report)
+    out += format_scaling(report) + format_long_sweep(report) + format_dynamics(report)
     out += format_agreement(report) + format_failures(report)
     out += format_machine(report)
     return "\n".join(out)

@@ -45,6 +45,7 @@ from .cases import (
     section5_cases,
     study_cases,
 )
+from .dynamics import run_dynamics
 from .long_sweep import LONG_SWEEP_STEPS, time_long_sweep
 from .machine import load_average, machine_info
 from .methods import (
@@ -509,6 +510,8 @@ def run_benchmark(
     if config.long_sweep_steps:
         log(f"bench: long sweep, {config.long_sweep_steps} steps to CSV ...")
         report["long_sweep"] = time_long_sweep(config.long_sweep_steps, log)
+    if config.mujoco:
+        report["dynamics"] = run_dynamics(1 if config.quick else 3, log)
     warm = {"warm sweep()": sweep_results, "warm loop": loop_results}
     others = {"SLSQP-FD": baseline_results, "MuJoCo": mujoco_results}
     agree = _agreements(cases, cold_t.results, shared, shared_cases, shared_cold, warm, others)

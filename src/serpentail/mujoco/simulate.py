@@ -203,10 +203,12 @@ def _run(sim: _Sim, commands: np.ndarray, n_steps: int, every: int, progress):
         sens[-1], energy[-1] = data.sensordata, data.energy
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     bar.update(n_steps)
-    if not np.all(np.isfinite(sens)):
+    bad = int(data.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)].number)
+    if bad or not np.all(np.isfinite(sens)):
         raise SolverError(
-            "simulate: MuJoCo's state became non-finite (the simulation diverged); use a "
-            "smaller time step or softer cable limits"
+            "simulate: MuJoCo's simulation diverged (unstable accelerations); use a smaller "
+            "time step ([dynamics] timestep_ms, SimulationOptions.timestep_s; a 2 x 12 tail "
+            "needs 0.25 ms)"
         )
     return sens, energy, wall, cpu
 
