@@ -471,7 +471,7 @@ def test_every_subcommand_follows_the_protocol():
     from serpentail.cli.app import SUBCOMMANDS, build_parser
 
     names = [mod.NAME for mod in SUBCOMMANDS]
-    assert names == ["solve", "design", "reproduce", "sweep", "export-mjcf", "bench"]
+    assert names == ["solve", "design", "reproduce", "sweep", "export-mjcf", "simulate", "bench"]
     for mod in SUBCOMMANDS:
         assert isinstance(mod.HELP, str) and mod.HELP
         assert callable(mod.add_arguments) and callable(mod.run)
