@@ -35,9 +35,7 @@ final_yaw, runs = [], []
 for amp in amplitudes_deg:
     target = st.cable_lengths(design, st.uniform_bend(design, [0, 0], [amp, amp]))
     swing = stmj.named_profile(design, "sine", straight, target, period_s=args.period_s)
-    traj = stmj.simulate(
-        design, swing, duration_s=1.5 * args.period_s, mount=body, gravity=False
-    )
+    traj = stmj.simulate(design, swing, duration_s=1.5 * args.period_s, mount=body, gravity=False)
     yaw = np.degrees(traj.body_rpy_rad[:, 2])
     final_yaw.append(yaw[-1])
     runs.append((amp, traj.t_s, yaw))
