@@ -3,16 +3,15 @@
 The paper's tail (2 x 3 subsegments) and the refined 2 x 12 tail
 (:func:`~serpentail.bench.cases.scaling_design`) swing sideways (one sine period of the
 uniform-bend command gamma_1 = gamma_2 = 10 deg, 1 s) for 2 s of simulated time, with
-1 ms output samples; the time step is 1 ms x 3 / subsegments (0.25 ms for 2 x 12: at
-1 ms MuJoCo's explicit step diverges on the refined tail's light, stiff distal joints).
+1 ms output samples and the default (automatic) time step: 1 ms for the paper's tail,
+0.25 ms for 2 x 12 (``serpentail.mujoco.simulate.automatic_timestep``; at 1 ms MuJoCo's
+explicit step diverges on the refined tail's light, stiff distal joints).
 The real-time factor is the simulated time over the time spent
 stepping (wall clock and CPU time of the process); the target is at least 50x for the
 paper's tail.  Skipped, with a message, when MuJoCo is not installed.
 """
 
 from __future__ import annotations
-
-import dataclasses
 
 __all__ = ["DYNAMICS_SUBSEGMENTS", "DYNAMICS_TARGET_RTF", "run_dynamics"]
 
@@ -34,7 +33,7 @@ def _one(subsegments: int, repeats: int) -> dict:
     straight = st.straight_cable_lengths(design)
     target = st.cable_lengths(design, st.uniform_bend(design, [0, 0], [10, 10]))
     swing = stmj.named_profile(design, "sine", straight, target, period_s=1.0)
-    options = dataclasses.replace(stmj.dynamics_options(design), timestep_s=3e-3 / subsegments)
+    options = stmj.dynamics_options(design)
     best_wall = best_cpu = float("inf")
     traj = None
     for _ in range(repeats):

@@ -41,7 +41,9 @@ class DynamicsKey:
 
 #: The keys of the ``[dynamics]`` table, in the order the writer writes them.
 DYNAMICS_KEYS: tuple[DynamicsKey, ...] = (
-    DynamicsKey("timestep_ms", "ms", ">0", "timestep_s", 1e-3, "MuJoCo time step"),
+    DynamicsKey(
+        "timestep_ms", "ms", ">0", "timestep_s", 1e-3, "MuJoCo time step (default: automatic)"
+    ),
     DynamicsKey(
         "joint_damping_Nms_per_rad",
         "N m s/rad",
@@ -75,15 +77,20 @@ DYNAMICS_KEYS: tuple[DynamicsKey, ...] = (
 )
 
 
+#: Fields whose None means "the default by rule" (see the attributes).
+_OPTIONAL = ("timestep_s", "cable_time_constant_s", "disk_inertia_radius_m")
+
+
 @dataclass(frozen=True)
 class DynamicsParameters:
     """Parameters of the tail's dynamics (SI), the ``[dynamics]`` table of a design file.
 
     Attributes
     ----------
-    timestep_s : float
-        MuJoCo time step [s].  1 ms: the default output sample, and the cable limits'
-        stiffness is tied to it.
+    timestep_s : float or None
+        MuJoCo time step [s].  None: automatic, 1 ms (the default output sample) or the
+        largest 1 ms / n that resolves the tail's fastest spring mode
+        (:func:`serpentail.mujoco.dynamics_options`).
     joint_damping_Nms_per_rad : float
         Viscous damping of every beta and gamma joint [N m s/rad]; default
         :data:`DEFAULT_JOINT_DAMPING_NMS_PER_RAD`.
@@ -103,7 +110,7 @@ class DynamicsParameters:
         hole radius, as in the MuJoCo export (the paper gives no inertias).
     """
 
-    timestep_s: float = 1e-3
+    timestep_s: float | None = None
     joint_damping_Nms_per_rad: float = DEFAULT_JOINT_DAMPING_NMS_PER_RAD
     joint_friction_Nm: float = 0.0
     cable_time_constant_s: float | None = None
@@ -113,7 +120,7 @@ class DynamicsParameters:
     def __post_init__(self) -> None:
         for k in DYNAMICS_KEYS:
             value = getattr(self, k.attr)
-            if value is None and k.attr in ("cable_time_constant_s", "disk_inertia_radius_m"):
+            if value is None and k.attr in _OPTIONAL:
                 continue
             if k.rule == "(0,1)":
                 check_number(f"dynamics.{k.attr}", value, k.unit, "finite")

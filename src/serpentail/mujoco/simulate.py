@@ -44,6 +44,7 @@ from .trajectory import Trajectory, build_trajectory
 __all__ = [
     "PROGRESS_MIN_STEPS",
     "DEFAULT_SETTLE_S",
+    "automatic_timestep",
     "dynamics_options",
     "simulate",
 ]
@@ -54,6 +55,10 @@ PROGRESS_MIN_STEPS = 20_000
 #: Simulated time after a profile's active part, when no duration is given [s]: long
 #: enough for the default joint damping to bring the paper's tail close to rest.
 DEFAULT_SETTLE_S = 1.0
+#: The default time step [s] (and output sample) when the tail's springs allow it.
+BASE_STEP_S = 1e-3
+#: Largest ``omega_max * dt`` of the automatic time step (:func:`automatic_timestep`).
+STEP_OMEGA_LIMIT = 0.35
 #: Iterations of the start's offset computation (each one MuJoCo ``mj_forward``).
 _OFFSET_ITERATIONS = 8
 
@@ -70,8 +75,9 @@ def dynamics_options(design: TailDesign) -> SimulationOptions:
     par = getattr(design, "dynamics", None) or DynamicsParameters()
     d = par.cable_impedance
     tc = par.cable_time_constant_s
+    dt = par.timestep_s if par.timestep_s is not None else automatic_timestep(design)
     return SimulationOptions(
-        timestep_s=par.timestep_s,
+        timestep_s=dt,
         joint_damping_Nms_per_rad=par.joint_damping_Nms_per_rad,
         solref=None if tc is None else (tc, 1.0),
         solimp=(d, d, 0.001, 0.5, 2.0),
@@ -79,6 +85,34 @@ def dynamics_options(design: TailDesign) -> SimulationOptions:
         joint_friction_Nm=par.joint_friction_Nm,
         disk_inertia_radius_m=par.disk_inertia_radius_m,
     )
+
+
+def automatic_timestep(design: TailDesign) -> float:
+    """Return the default time step [s]: 1 ms, or 1 ms / n fine enough for the springs.
+
+    ``n`` is the smallest integer with ``(1 ms / n) omega_max <=``
+    :data:`STEP_OMEGA_LIMIT`, where ``omega_max`` [rad/s] is the fastest mode of the
+    straight tail's springs and gravity (``K v = omega^2 M v``, serpentail's Hessian and
+    MuJoCo's mass matrix).  Explicit (symplectic) Euler needs ``omega dt < 2``; taut
+    cables stiffen the tail further, hence the margin.  1 ms for the paper's tail
+    (``omega_max`` 200 rad/s), 0.25 ms for the 2 x 12 refinement (1385 rad/s).
+    """
+    from scipy.linalg import eigh
+
+    from ..statics.evaluation import evaluate
+    from .model import load_model
+
+    mujoco = require_mujoco()
+    model, data = load_model(design)
+    idx = tail_index(model, design)
+    mujoco.mj_forward(model, data)
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    mass = full[np.ix_(idx.dof, idx.dof)]
+    stiffness = evaluate(design, np.zeros(design.n_joints), order=2).hess
+    omega_max = float(np.sqrt(max(np.max(eigh(stiffness, mass, eigvals_only=True)), 0.0)))
+    n = max(1, int(np.ceil(BASE_STEP_S * omega_max / STEP_OMEGA_LIMIT - 1e-9)))
+    return BASE_STEP_S / n
 
 
 @dataclass
@@ -207,8 +241,7 @@ def _run(sim: _Sim, commands: np.ndarray, n_steps: int, every: int, progress):
     if bad or not np.all(np.isfinite(sens)):
         raise SolverError(
             "simulate: MuJoCo's simulation diverged (unstable accelerations); use a smaller "
-            "time step ([dynamics] timestep_ms, SimulationOptions.timestep_s; a 2 x 12 tail "
-            "needs 0.25 ms)"
+            "time step ([dynamics] timestep_ms, SimulationOptions.timestep_s)"
         )
     return sens, energy, wall, cpu
 
