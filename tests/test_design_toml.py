@@ -870,3 +870,34 @@ def test_round_trip_is_exact_for_awkward_floats():
     assert loads_design(sub("hole_radius_mm = 34.0", "hole_radius_mm = 30.1")).hole_radius_m == (
         0.0301
     )
+
+
+# --------------------------------------------------------------------------- [dynamics]
+def test_dynamics_table_round_trips_and_is_checked():
+    from serpentail.design.dynamics import DynamicsParameters
+    from serpentail.errors import DesignError
+
+    par = DynamicsParameters(
+        timestep_s=5e-4,
+        joint_damping_Nms_per_rad=0.01,
+        joint_friction_Nm=0.002,
+        cable_time_constant_s=0.003,
+        cable_impedance=0.999,
+        disk_inertia_radius_m=0.0301,
+    )
+    design = TailDesign.paper().replace(dynamics=par)
+    text = design.to_toml()
+    assert "[dynamics]" in text and "disk_inertia_radius_mm = 30.1" in text
+    again = loads_design(text)
+    assert again == design and again.dynamics == par
+    assert "[dynamics]" not in TailDesign.paper().to_toml()  # optional: only when given
+    partial = loads_design(PAPER_TEXT + "\n[dynamics]\njoint_damping_Nms_per_rad = 0.02\n")
+    assert partial.dynamics == DynamicsParameters(joint_damping_Nms_per_rad=0.02)
+    for bad, words in (
+        ("joint_damping_Nms = 0.1", "did you mean joint_damping_Nms_per_rad"),
+        ("timestep_ms = -1.0", "dynamics.timestep_ms"),
+        ("cable_impedance = 1.0", "strictly between 0 and 1"),
+        ('joint_friction_Nm = "0.1"', "must be a number"),
+    ):
+        with pytest.raises(DesignError, match=words):
+            loads_design(PAPER_TEXT + f"\n[dynamics]\n{bad}\n")

@@ -186,3 +186,15 @@ def test_python_callables_and_tables_are_commands():
         stmj.simulate(DESIGN, ([0.1, 0.1], np.stack([STRAIGHT, target])))
     with pytest.raises(st.errors.CommandError, match="duration"):
         stmj.simulate(DESIGN, command, duration_s=-0.5)
+
+
+def test_the_design_files_dynamics_table_is_used_and_stated():
+    from serpentail.design.dynamics import DynamicsParameters
+
+    par = DynamicsParameters(timestep_s=5e-4, joint_damping_Nms_per_rad=0.02)
+    design = DESIGN.replace(dynamics=par)
+    traj = stmj.simulate(design, STRAIGHT, duration_s=0.01)
+    assert traj.assumptions["source"] == "design [dynamics] table"
+    assert traj.assumptions["timestep_ms"] == 0.5 and traj.n_steps == 20
+    assert traj.assumptions["joint_damping_Nms_per_rad"] == 0.02
+    assert stmj.simulate(DESIGN, STRAIGHT, duration_s=0.01).assumptions["source"] == "defaults"

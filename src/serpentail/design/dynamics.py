@@ -123,14 +123,14 @@ class DynamicsParameters:
             if value is None and k.attr in _OPTIONAL:
                 continue
             if k.rule == "(0,1)":
-                check_number(f"dynamics.{k.attr}", value, k.unit, "finite")
+                check_number(f"DynamicsParameters.{k.attr}", value, "", "finite")
                 if not 0 < value < 1:
                     raise DesignError(
-                        f"dynamics.{k.attr} = {value!r}: must lie strictly between 0 and 1 "
-                        f"(MuJoCo clamps it to at most 0.9999)"
+                        f"DynamicsParameters.{k.attr} = {value!r}: must lie strictly between "
+                        f"0 and 1 (MuJoCo clamps it to at most 0.9999)"
                     )
                 continue
-            check_number(f"dynamics.{k.attr}", value, "SI", k.rule)
+            check_number(f"DynamicsParameters.{k.attr}", value, "", k.rule)
 
     def to_dict(self) -> dict:
         """Return the parameters as the file's keys and units (None for a default by rule)."""

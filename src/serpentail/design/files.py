@@ -67,6 +67,12 @@ key                                       unit   rule, default            TailDe
 
 * ``segments`` must be an array of tables (one ``[[segments]]`` per segment, base to tip)
   with at least one entry.
+* An optional ``[dynamics]`` table holds what only dynamics need
+  (:class:`~serpentail.design.dynamics.DynamicsParameters`, ``docs/dynamics.md``), every key
+  optional: ``timestep_ms`` (> 0; default automatic), ``joint_damping_Nms_per_rad`` (>= 0,
+  default 0.005), ``joint_friction_Nm`` (>= 0, default 0), ``cable_time_constant_ms``
+  (> 0, default two time steps), ``cable_impedance`` (in (0, 1), default 0.9999),
+  ``disk_inertia_radius_mm`` (> 0, default the hole radius).
 * ``cable_angles_deg`` is a non-empty array of at most 36 numbers from -720 to 720; two
   cables of a segment may not share a hole, i.e. no two angles may be equal modulo 360 deg.
 * The tail has at most 200 subsegments in all.

@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import DesignError
+from .dynamics import DynamicsParameters
 from .geometry import (
     FieldLabels,
     check_geometry,
@@ -172,6 +173,10 @@ class TailDesign:
         Gravitational acceleration, acting along -x of the base frame [m/s^2].
     name : str
         Free text.
+    dynamics : DynamicsParameters or None
+        The optional ``[dynamics]`` table: damping, friction, cable-limit softness and
+        inertias for :func:`serpentail.mujoco.simulate` (None: its defaults).  Statics
+        never use it.
     """
 
     segments: tuple[Segment, ...]
@@ -190,6 +195,7 @@ class TailDesign:
     joint_limit_rad: float = DEFAULT_JOINT_LIMIT_RAD
     gravity_m_s2: float = DEFAULT_GRAVITY_M_S2
     name: str = ""
+    dynamics: DynamicsParameters | None = None
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -208,6 +214,11 @@ class TailDesign:
                 raise DesignError(f"segments[{j + 1}] = {s!r}: must be a serpentail.Segment")
         if not isinstance(self.name, str):
             raise DesignError(f"name = {self.name!r}: must be a string")
+        if self.dynamics is not None and not isinstance(self.dynamics, DynamicsParameters):
+            raise DesignError(
+                f"dynamics = {self.dynamics!r}: must be a serpentail.design.dynamics."
+                f"DynamicsParameters or None"
+            )
         if self.n_subsegments > MAX_SUBSEGMENTS:
             raise DesignError(
                 f"segments: {self.n_subsegments} subsegments in all, at most "

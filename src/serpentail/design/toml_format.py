@@ -156,7 +156,7 @@ SEGMENT_KEY_ORDER = (
     "disk_g",
 )
 #: Every key at the top level, in the file's order.
-TOP_KEY_ORDER = ("name", "gravity_m_s2", "joint_limit_deg", *TABLES, "segments")
+TOP_KEY_ORDER = ("name", "gravity_m_s2", "joint_limit_deg", *TABLES, "segments", "dynamics")
 
 #: Unit suffixes a user may write instead of the file's own: for a key ending in the file's
 #: suffix, ``(suffix written, factor to the file's unit, unit written)``.

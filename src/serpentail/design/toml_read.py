@@ -290,7 +290,41 @@ def _fields_from_doc(doc: Mapping) -> dict:
     segments = _segments(doc)
     _cross_checks(raw, fields)
     fields["segments"] = tuple(segments)
+    if "dynamics" in doc:
+        fields["dynamics"] = _dynamics(doc["dynamics"])
     return fields
+
+
+def _dynamics(table: object):
+    """Read the optional ``[dynamics]`` table (units in every key) into SI parameters."""
+    from .dynamics import DYNAMICS_KEYS, DynamicsParameters
+
+    if not isinstance(table, Mapping):
+        raise DesignError(f"dynamics = {show(table)}: must be a table [dynamics]")
+    allowed = tuple(k.key for k in DYNAMICS_KEYS)
+    for key in table:
+        if key not in allowed:
+            raise DesignError(
+                f"unknown key dynamics.{show_key(str(key))}{close_name(str(key), allowed)}; "
+                f"allowed keys in [dynamics]: " + ", ".join(allowed)
+            )
+    values = {}
+    for k in DYNAMICS_KEYS:
+        if k.key not in table:
+            continue
+        value = table[k.key]
+        path = f"dynamics.{k.key}"
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise DesignError(
+                f"{path} = {show(value)}: must be a number{' in ' + k.unit if k.unit else ''}"
+                f", got {type_name(value)}"
+            )
+        rule = "finite" if k.rule == "(0,1)" else k.rule
+        check_number(path, value, k.unit, rule)
+        if k.rule == "(0,1)" and not 0 < value < 1:
+            raise DesignError(f"{path} = {show(value)}: must lie strictly between 0 and 1")
+        values[k.attr] = to_si(value, "milli" if k.factor == 1e-3 else "one")
+    return DynamicsParameters(**values)
 
 
 # --------------------------------------------------------------------------- entry points

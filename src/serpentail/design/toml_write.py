@@ -92,6 +92,22 @@ def _key_line(spec: FileKey, si_value: object) -> str:
     return _line(spec.key, value, spec.comment)
 
 
+def _dynamics_lines(dynamics) -> list[str]:
+    """Write the optional ``[dynamics]`` table (only the keys that are set)."""
+    if dynamics is None:
+        return []
+    from .dynamics import DYNAMICS_KEYS
+
+    lines = ["", "[dynamics]"]
+    for k in DYNAMICS_KEYS:
+        si = getattr(dynamics, k.attr)
+        if si is None:
+            continue
+        value = _fmt_number(_file_value(si, "milli" if k.factor == 1e-3 else "one"))
+        lines.append(_line(k.key, value, k.comment))
+    return lines
+
+
 def design_toml(fields: Mapping[str, object], path: str | os.PathLike | None = None) -> str:
     """Write a design as TOML text in mm, g and degrees.
 
@@ -136,6 +152,7 @@ def design_toml(fields: Mapping[str, object], path: str | os.PathLike | None = N
         lines.append(_line(CABLES_KEY, f"[{angles}]"))
         if seg.disk_mass_kg is not None:
             lines.append(_key_line(SEGMENT_KEYS[3], seg.disk_mass_kg))
+    lines += _dynamics_lines(fields.get("dynamics"))
     text = "\n".join(lines) + "\n"
     if path is not None:
         write_atomic(Path(os.path.realpath(os.fspath(path))), text.encode("utf-8"))

@@ -72,7 +72,7 @@ def dynamics_options(design: TailDesign) -> SimulationOptions:
     """
     from ..design.dynamics import DynamicsParameters
 
-    par = getattr(design, "dynamics", None) or DynamicsParameters()
+    par = design.dynamics or DynamicsParameters()
     d = par.cable_impedance
     tc = par.cable_time_constant_s
     dt = par.timestep_s if par.timestep_s is not None else automatic_timestep(design)
@@ -312,6 +312,11 @@ def simulate(
     if not gravity:
         design = design.replace(gravity_m_s2=0.0)
     profile = as_profile(design, commands)
+    source = (
+        "SimulationOptions"
+        if options is not None
+        else ("design [dynamics] table" if design.dynamics is not None else "defaults")
+    )
     opt = options or dynamics_options(design)
     if duration_s is None:
         duration_s = profile.active_s + DEFAULT_SETTLE_S
@@ -345,6 +350,7 @@ def simulate(
         wall_s=wall,
         cpu_s=cpu,
         n_steps=n_steps,
+        source=source,
     )
 
 

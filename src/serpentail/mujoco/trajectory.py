@@ -323,6 +323,7 @@ def build_trajectory(
     wall_s,
     cpu_s,
     n_steps,
+    source="defaults",
 ) -> Trajectory:
     """Assemble a :class:`Trajectory` from the recorded sensors (``simulate``'s last step)."""
     lay = sim.layout
@@ -361,15 +362,16 @@ def build_trajectory(
         n_steps=int(n_steps),
         wall_time_s=float(wall_s),
         cpu_time_s=float(cpu_s),
-        assumptions=assumptions(design, options, mount, gravity, sim),
+        assumptions=assumptions(design, options, mount, gravity, sim, source),
     )
 
 
-def assumptions(design, options: SimulationOptions, mount, gravity: bool, sim) -> dict:
+def assumptions(
+    design, options: SimulationOptions, mount, gravity: bool, sim, source: str = "defaults"
+) -> dict:
     """Return the parameters a simulation assumed, with their units and where they came from."""
     r_disk = options.disk_inertia_radius_m or design.hole_radius_m
     tc, damp = options.constraint_solref
-    source = "design [dynamics] table" if getattr(design, "dynamics", None) else "defaults"
     return {
         "source": source,
         "timestep_ms": options.timestep_s * 1e3,
