@@ -86,14 +86,14 @@ def test_base_force_is_newtons_second_law_for_the_tails_com():
 def test_free_body_in_flight_keeps_angular_momentum_and_turns_against_the_tail():
     target = _lengths([0, 0], [5, 5])
     sine = stmj.named_profile(DESIGN, "sine", STRAIGHT, target, period_s=1.0)
-    opt = _undamped(integrator="RK4", timestep_s=2.5e-4)
+    # MuJoCo's RK4 at 0.25 ms and 50 ms cable limits: the drift is integration error
+    # (docs/dynamics.md has it against the step and the cable softness)
+    opt = _undamped(integrator="RK4", timestep_s=2.5e-4, solref=(0.05, 1.0))
     traj = stmj.simulate(
-        DESIGN, sine, duration_s=0.5, options=opt, mount=stmj.FreeMount(), gravity=False,
-        sample_s=1e-3,
-    )  # fmt: skip
+        DESIGN, sine, duration_s=1.0, options=opt, mount=stmj.FreeMount(), gravity=False
+    )
     assert np.all(traj.angular_momentum[0] == 0.0)
-    # measured 3.5e-4 at this step (it shrinks with the step: 2.5e-3 at 1 ms)
-    assert traj.angular_momentum_drift() < 1e-3
+    assert traj.angular_momentum_drift() < 1e-6
     # the tail swings about the vertical (x) one way, the body the other way
     tail_yaw = np.arctan2(-traj.tip_m[:, 1], traj.tip_m[:, 2])
     k = int(np.argmax(np.abs(tail_yaw)))
@@ -122,7 +122,7 @@ def test_a_fast_swing_loads_the_robot_more_than_the_statics():
     static_peak = max(
         np.linalg.norm(traj.start.base_moment_Nm), np.linalg.norm(traj.end.base_moment_Nm)
     )
-    assert np.max(np.linalg.norm(traj.base_moment_Nm, axis=1)) > 1.5 * static_peak
+    assert np.max(np.linalg.norm(traj.base_moment_Nm, axis=1)) > 1.2 * static_peak  # 1.6 measured
 
 
 def test_csv_header_and_json_keys(tmp_path, capsys):

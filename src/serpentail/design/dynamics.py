@@ -13,6 +13,7 @@ from ..errors import DesignError
 from .vocabulary import check_number
 
 __all__ = [
+    "DEFAULT_CABLE_TIME_CONSTANT_S",
     "DEFAULT_JOINT_DAMPING_NMS_PER_RAD",
     "DYNAMICS_KEYS",
     "DynamicsKey",
@@ -25,6 +26,12 @@ __all__ = [
 #: explicit Euler stays stable for ``damping * dt / joint inertia`` well below 2 even on
 #: the light tip of a 2 x 12 tail.
 DEFAULT_JOINT_DAMPING_NMS_PER_RAD = 0.005
+#: Default time constant of the cable limits and joint stops (MuJoCo ``solref``) [s].
+#: The stiffest setting (two time steps) makes cables that go slack and taut chatter on
+#: the light distal disks, which flings the tail about and breaks the conservation of
+#: angular momentum; at 10 ms a taut cable of the paper's tail stretches by about
+#: 0.1 um per N, and a 5 s ramp still ends within 0.01 deg of the exact statics.
+DEFAULT_CABLE_TIME_CONSTANT_S = 0.01
 
 
 @dataclass(frozen=True)
@@ -61,7 +68,7 @@ DYNAMICS_KEYS: tuple[DynamicsKey, ...] = (
         ">0",
         "cable_time_constant_s",
         1e-3,
-        "stiffness of the cable limits (default 2 time steps)",
+        "softness of the cable limits and stops",
     ),
     DynamicsKey(
         "cable_impedance", "", "(0,1)", "cable_impedance", 1.0, "MuJoCo solimp of the limits"
@@ -99,9 +106,9 @@ class DynamicsParameters:
         statics are frictionless, and friction would make the rest state depend on the
         path.
     cable_time_constant_s : float or None
-        Time constant of the cable limits and joint stops (MuJoCo ``solref``) [s].  None:
-        twice the time step, the stiffest MuJoCo allows; then the quasi-static limit
-        meets the exact statics to about 1e-4 deg.
+        Time constant of the cable limits and joint stops (MuJoCo ``solref``) [s];
+        default :data:`DEFAULT_CABLE_TIME_CONSTANT_S`.  None: twice the time step, the
+        stiffest MuJoCo allows.
     cable_impedance : float
         MuJoCo ``solimp`` impedance of the same constraints, in (0, 1); 0.9999, the
         hardest MuJoCo allows: a taut cable stretches by about 1e-7 m.
@@ -113,7 +120,7 @@ class DynamicsParameters:
     timestep_s: float | None = None
     joint_damping_Nms_per_rad: float = DEFAULT_JOINT_DAMPING_NMS_PER_RAD
     joint_friction_Nm: float = 0.0
-    cable_time_constant_s: float | None = None
+    cable_time_constant_s: float | None = DEFAULT_CABLE_TIME_CONSTANT_S
     cable_impedance: float = 0.9999
     disk_inertia_radius_m: float | None = None
 

@@ -83,6 +83,8 @@ class SimulationOptions:
         Extra rotor inertia of every joint, chain order ``[beta_1, gamma_1, ...]``
         [kg m^2].  None (default) adds none: the exported tail has only the inertia of its
         bodies.  :func:`serpentail.mujoco.settle` uses it to slow the light distal joints.
+    stop_solref : tuple of float, optional
+        ``solref`` of the joint stops alone; None (default): the same as ``solref``.
     joint_friction_Nm : float
         Dry friction of every hinge (MuJoCo ``frictionloss``) [N m]; 0 by default.
     disk_inertia_radius_m : float, optional
@@ -99,6 +101,7 @@ class SimulationOptions:
     armature_kg_m2: tuple[float, ...] | None = None
     joint_friction_Nm: float = 0.0
     disk_inertia_radius_m: float | None = None
+    stop_solref: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         checks = [
@@ -114,8 +117,10 @@ class SimulationOptions:
                 check_number(f"SimulationOptions.{key}", value, "", rule)
             except DesignError as exc:
                 raise CommandError(str(exc)) from None
-        if self.solref is not None and len(self.solref) != 2:
-            raise CommandError(f"SimulationOptions.solref = {self.solref!r}: need 2 numbers")
+        for key in ("solref", "stop_solref"):
+            value = getattr(self, key)
+            if value is not None and len(value) != 2:
+                raise CommandError(f"SimulationOptions.{key} = {value!r}: need 2 numbers")
         if self.armature_kg_m2 is not None:
             arm = np.asarray(self.armature_kg_m2, dtype=float)
             if arm.ndim != 1 or not np.all(np.isfinite(arm)) or np.any(arm < 0):
@@ -132,6 +137,13 @@ class SimulationOptions:
         if self.solref is None:
             return (2.0 * self.timestep_s, 1.0)
         return (float(self.solref[0]), float(self.solref[1]))
+
+    @property
+    def joint_stop_solref(self) -> tuple[float, float]:
+        """``solref`` written for the joint stops: ``stop_solref``, else ``constraint_solref``."""
+        if self.stop_solref is None:
+            return self.constraint_solref
+        return (float(self.stop_solref[0]), float(self.stop_solref[1]))
 
 
 @dataclass(frozen=True)

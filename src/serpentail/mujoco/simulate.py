@@ -59,6 +59,8 @@ DEFAULT_SETTLE_S = 1.0
 BASE_STEP_S = 1e-3
 #: Largest ``omega_max * dt`` of the automatic time step (:func:`automatic_timestep`).
 STEP_OMEGA_LIMIT = 0.35
+#: Largest ``damping * dt / joint inertia`` of the automatic time step (explicit damping).
+STEP_DAMPING_LIMIT = 0.5
 #: Iterations of the start's offset computation (each one MuJoCo ``mj_forward``).
 _OFFSET_ITERATIONS = 8
 
@@ -68,18 +70,22 @@ def dynamics_options(design: TailDesign) -> SimulationOptions:
 
     From the design's ``[dynamics]`` table (``design.dynamics``) when it has one, else
     from :class:`~serpentail.design.dynamics.DynamicsParameters`'s defaults, with MuJoCo's
-    semi-implicit ``Euler`` integrator and explicit joint damping (``docs/dynamics.md``).
+    semi-implicit ``Euler`` integrator and explicit joint damping, and the stiffest joint
+    stops MuJoCo allows (``solref = (2 dt, 1)``, ``docs/dynamics.md``).
     """
     from ..design.dynamics import DynamicsParameters
 
     par = design.dynamics or DynamicsParameters()
     d = par.cable_impedance
     tc = par.cable_time_constant_s
-    dt = par.timestep_s if par.timestep_s is not None else automatic_timestep(design)
+    dt = par.timestep_s
+    if dt is None:
+        dt = automatic_timestep(design, par.joint_damping_Nms_per_rad)
     return SimulationOptions(
         timestep_s=dt,
         joint_damping_Nms_per_rad=par.joint_damping_Nms_per_rad,
         solref=None if tc is None else (tc, 1.0),
+        stop_solref=(2.0 * dt, 1.0),  # rigid stops, as in the statics
         solimp=(d, d, 0.001, 0.5, 2.0),
         integrator="Euler",
         joint_friction_Nm=par.joint_friction_Nm,
@@ -87,15 +93,16 @@ def dynamics_options(design: TailDesign) -> SimulationOptions:
     )
 
 
-def automatic_timestep(design: TailDesign) -> float:
+def automatic_timestep(design: TailDesign, damping_Nms_per_rad: float = 0.0) -> float:
     """Return the default time step [s]: 1 ms, or 1 ms / n fine enough for the springs.
 
     ``n`` is the smallest integer with ``(1 ms / n) omega_max <=``
     :data:`STEP_OMEGA_LIMIT`, where ``omega_max`` [rad/s] is the fastest mode of the
     straight tail's springs and gravity (``K v = omega^2 M v``, serpentail's Hessian and
-    MuJoCo's mass matrix).  Explicit (symplectic) Euler needs ``omega dt < 2``; taut
-    cables stiffen the tail further, hence the margin.  1 ms for the paper's tail
-    (``omega_max`` 200 rad/s), 0.25 ms for the 2 x 12 refinement (1385 rad/s).
+    MuJoCo's mass matrix), and with ``c dt / M_mm <=`` :data:`STEP_DAMPING_LIMIT` for the
+    joint damping ``c`` and the lightest joint inertia.  Explicit (symplectic) Euler needs
+    ``omega dt < 2``; taut cables stiffen the tail further, hence the margin.  1 ms for the
+    paper's tail (``omega_max`` 200 rad/s), 0.25 ms for the 2 x 12 refinement (1385 rad/s).
     """
     from scipy.linalg import eigh
 
@@ -111,7 +118,9 @@ def automatic_timestep(design: TailDesign) -> float:
     mass = full[np.ix_(idx.dof, idx.dof)]
     stiffness = evaluate(design, np.zeros(design.n_joints), order=2).hess
     omega_max = float(np.sqrt(max(np.max(eigh(stiffness, mass, eigvals_only=True)), 0.0)))
-    n = max(1, int(np.ceil(BASE_STEP_S * omega_max / STEP_OMEGA_LIMIT - 1e-9)))
+    rate = max(omega_max / STEP_OMEGA_LIMIT, damping_Nms_per_rad / np.min(np.diag(mass))
+               / STEP_DAMPING_LIMIT)  # fmt: skip
+    n = max(1, int(np.ceil(BASE_STEP_S * rate - 1e-9)))
     return BASE_STEP_S / n
 
 
@@ -123,6 +132,7 @@ class _Sim:
     layout: SensorLayout
     cable_offset_m: np.ndarray
     stop_offset_rad: np.ndarray
+    stop_range_rad: np.ndarray
 
 
 def _build(design, start_m, options, mount, gravity: bool) -> _Sim:
@@ -141,8 +151,9 @@ def _build(design, start_m, options, mount, gravity: bool) -> _Sim:
     layout = sensor_layout(design, mount is not None)
     if model.nsensordata != layout.size:  # pragma: no cover - sensor_layout's bookkeeping
         raise RuntimeError("sensor layout mismatch")
-    zeros_c, zeros_j = np.zeros(design.n_cables), np.zeros(design.n_joints)
-    return _Sim(model, data, idx, layout, zeros_c, zeros_j)
+    zeros_c, zeros_j = np.zeros(design.n_cables), np.zeros((design.n_joints, 2))
+    stop_range = np.array(model.jnt_range[idx.joint_ids], dtype=float)
+    return _Sim(model, data, idx, layout, zeros_c, zeros_j, stop_range)
 
 
 def _limit_rows(mujoco, data, kind, ids) -> dict[int, int]:
@@ -152,9 +163,13 @@ def _limit_rows(mujoco, data, kind, ids) -> dict[int, int]:
 
 
 def _load_static_start(sim: _Sim, design: TailDesign, eq) -> None:
-    """Put MuJoCo at rest at ``eq`` with the limit offsets of the module docstring."""
+    """Put MuJoCo at rest at ``eq`` with the limit offsets of the module docstring.
+
+    Stores the offsets in ``sim.cable_offset_m`` and ``sim.stop_offset_rad``.
+    """
     mujoco = require_mujoco()
     model, data, idx = sim.model, sim.data, sim.index
+    model.jnt_range[idx.joint_ids] = sim.stop_range_rad
     data.qpos[idx.qpos] = eq.q
     data.qvel[:] = 0.0
     cable_ids = {int(t): c for c, t in enumerate(idx.cable_tendons)}
@@ -164,7 +179,7 @@ def _load_static_start(sim: _Sim, design: TailDesign, eq) -> None:
     cable_len = np.asarray(eq.commanded_lengths_m, dtype=float)
     s_cable = np.full(design.n_cables, 1e-9)
     s_stop = np.full(design.n_joints, 1e-9)
-    jnt_range0 = np.array(model.jnt_range[idx.joint_ids])
+    jnt_range0 = sim.stop_range_rad
     kinds = mujoco.mjtConstraint
     for _ in range(_OFFSET_ITERATIONS):
         for c in range(design.n_cables):
@@ -194,8 +209,19 @@ def _load_static_start(sim: _Sim, design: TailDesign, eq) -> None:
         if worst < 1e-12:
             break
     sim.cable_offset_m = np.where(np.isin(np.arange(design.n_cables), taut), s_cable, 0.0)
-    sim.stop_offset_rad = np.where(np.isin(np.arange(design.n_joints), stops), s_stop, 0.0)
+    sim.stop_offset_rad = np.zeros((design.n_joints, 2))  # [lower, upper] stop moved in
+    for m in stops:
+        sim.stop_offset_rad[m, 1 if eq.stop_sign[m] > 0 else 0] = s_stop[m]
+    model.jnt_range[idx.joint_ids] = jnt_range0
+    _apply_stops(sim, sim.stop_offset_rad)
     mujoco.mj_forward(model, data)
+
+
+def _apply_stops(sim: _Sim, offset_rad: np.ndarray) -> None:
+    """Move every joint's stops inward by ``offset_rad`` ``(2N, 2)`` [lower, upper] [rad]."""
+    ids = sim.index.joint_ids
+    sim.model.jnt_range[ids, 0] = sim.stop_range_rad[:, 0] + offset_rad[:, 0]
+    sim.model.jnt_range[ids, 1] = sim.stop_range_rad[:, 1] - offset_rad[:, 1]
 
 
 def _steps(duration_s: float, dt: float, sample_s: float) -> tuple[int, int]:
@@ -208,8 +234,12 @@ def _steps(duration_s: float, dt: float, sample_s: float) -> tuple[int, int]:
     return int(round(duration_s / dt)), every
 
 
-def _run(sim: _Sim, commands: np.ndarray, n_steps: int, every: int, progress):
-    """Step MuJoCo ``n_steps`` times; record the sensors of every ``every``-th state."""
+def _run(sim: _Sim, commands: np.ndarray, stops, n_steps: int, every: int, progress):
+    """Step MuJoCo ``n_steps`` times; record the sensors of every ``every``-th state.
+
+    ``commands`` ``(n_steps + 1, C)`` are the cable limits [m] before each step, ``stops``
+    None or ``(n_steps + 1, 2N, 2)`` the stop offsets [rad] (:func:`_apply_stops`).
+    """
     mujoco = require_mujoco()
     model, data = sim.model, sim.data
     n_samples = n_steps // every + 1
@@ -217,6 +247,10 @@ def _run(sim: _Sim, commands: np.ndarray, n_steps: int, every: int, progress):
     energy = np.empty((n_samples, 2))
     changed = np.ones(n_steps + 1, dtype=bool)
     changed[1:] = np.any(commands[1:] != commands[:-1], axis=1)
+    if stops is not None:
+        moved = np.ones(n_steps + 1, dtype=bool)
+        moved[1:] = np.any(stops[1:] != stops[:-1], axis=(1, 2))
+        changed |= moved
     cables = sim.index.cable_tendons
     ranges = model.tendon_range
     bar = Progress(n_steps, "simulate", progress, min_total=PROGRESS_MIN_STEPS, unit="steps/s")
@@ -225,6 +259,8 @@ def _run(sim: _Sim, commands: np.ndarray, n_steps: int, every: int, progress):
     for k in range(n_steps):
         if changed[k]:
             ranges[cables, 1] = commands[k]
+            if stops is not None:
+                _apply_stops(sim, stops[k])
         mujoco.mj_step(model, data)  # sensors and energy of the state before the step
         if k % every == 0:
             sens[k // every] = data.sensordata
@@ -232,6 +268,8 @@ def _run(sim: _Sim, commands: np.ndarray, n_steps: int, every: int, progress):
         if k % chunk == 0:
             bar.update(k)
     ranges[cables, 1] = commands[n_steps]
+    if stops is not None:
+        _apply_stops(sim, stops[n_steps])
     mujoco.mj_forward(model, data)
     if n_steps % every == 0:
         sens[-1], energy[-1] = data.sensordata, data.energy
@@ -325,15 +363,23 @@ def simulate(
     start = solve_statics(design, profile.start_m)
     if not start.success:
         raise SolverError(f"simulate: no static equilibrium at the start command: {start.message}")
-    sim = _build(design, profile.start_m, opt, mount, gravity)
-    _load_static_start(sim, design, start)
     t_steps = opt.timestep_s * np.arange(n_steps + 1)
     lengths = profile.lengths_at(t_steps)
     for row in (lengths[0], lengths[-1]):
         check_cable_lengths(design, row)
-    commands_m = lengths - sim.cable_offset_m
-    sens, energy, wall, cpu = _run(sim, commands_m, n_steps, every, progress)
     end = solve_statics(design, lengths[-1], initial=start)
+    sim = _build(design, profile.start_m, opt, mount, gravity)
+    end_cable, end_stop = np.zeros(design.n_cables), np.zeros((design.n_joints, 2))
+    if end.success:
+        _load_static_start(sim, design, end)
+        end_cable, end_stop = sim.cable_offset_m, sim.stop_offset_rad
+    _load_static_start(sim, design, start)
+    progress_frac = _progress(lengths)
+    commands_m = lengths - _along(progress_frac, sim.cable_offset_m, end_cable)
+    stops = None
+    if np.any(end_stop) or np.any(sim.stop_offset_rad):
+        stops = _along(progress_frac, sim.stop_offset_rad, end_stop)
+    sens, energy, wall, cpu = _run(sim, commands_m, stops, n_steps, every, progress)
     return build_trajectory(
         design=design,
         profile=profile,
@@ -352,6 +398,25 @@ def simulate(
         n_steps=n_steps,
         source=source,
     )
+
+
+def _progress(lengths: np.ndarray) -> np.ndarray:
+    """How far each command ``(n, C)`` has come from the first toward the last, ``(n,)``.
+
+    The projection on the difference of the two, clipped to [0, 1] (0 when they are
+    equal).
+    """
+    delta = lengths[-1] - lengths[0]
+    norm2 = float(delta @ delta)
+    if norm2 == 0.0:
+        return np.zeros(lengths.shape[0])
+    return np.clip((lengths - lengths[0]) @ delta / norm2, 0.0, 1.0)
+
+
+def _along(progress: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """Offsets interpolated from ``start`` to ``end`` by ``progress``, ``(n, *shape)``."""
+    shape = (-1,) + (1,) * start.ndim
+    return start + progress.reshape(shape) * (end - start)
 
 
 def _duration(value) -> float:

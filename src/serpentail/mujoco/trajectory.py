@@ -381,6 +381,7 @@ def assumptions(
         "cable_time_constant_ms": tc * 1e3,
         "cable_damping_ratio": damp,
         "cable_impedance": list(options.solimp),
+        "stop_time_constant_ms": options.joint_stop_solref[0] * 1e3,
         "inertias": (
             f"disks: thin uniform disks of radius {r_disk * 1e3:g} mm; joint centers: solid "
             f"spheres of radius {design.spring_radius_m * 1e3:g} mm (the paper gives none)"
