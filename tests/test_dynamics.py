@@ -66,10 +66,13 @@ def _csv_columns(traj):
     return np.genfromtxt(io.StringIO(text), delimiter=",", names=True)
 
 
-def test_base_force_is_newtons_second_law_for_the_tails_com():
+@pytest.mark.parametrize("sample_s", [1e-3, 2e-3])
+def test_base_force_is_newtons_second_law_for_the_tails_com(sample_s):
+    # with 2 steps per sample the rows carry the loads averaged as a second difference
+    # of the sampled COM sees them (simulate._sample_average)
     target = _lengths([0, 0], [10, 10])
     sine = stmj.named_profile(DESIGN, "sine", STRAIGHT, target, period_s=1.0)
-    traj = stmj.simulate(DESIGN, sine, duration_s=1.0)
+    traj = stmj.simulate(DESIGN, sine, duration_s=1.0, sample_s=sample_s)
     data = _csv_columns(traj)
     com = np.stack([data[f"com_{a}_mm"] for a in "xyz"], axis=1) * 1e-3
     force = np.stack([data[f"base_force_{a}_N"] for a in "xyz"], axis=1)

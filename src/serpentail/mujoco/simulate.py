@@ -253,6 +253,9 @@ def _run(sim: _Sim, commands: np.ndarray, stops, n_steps: int, every: int, progr
         changed |= moved
     cables = sim.index.cable_tendons
     ranges = model.tendon_range
+    lay = sim.layout
+    loads = slice(lay.force.start, lay.torque.stop)  # force and torque, contiguous
+    wrench = np.empty((n_steps + 1, loads.stop - loads.start)) if every > 1 else None
     bar = Progress(n_steps, "simulate", progress, min_total=PROGRESS_MIN_STEPS, unit="steps/s")
     chunk = max(1000, n_steps // 100)
     wall0, cpu0 = time.perf_counter(), time.process_time()
@@ -262,6 +265,8 @@ def _run(sim: _Sim, commands: np.ndarray, stops, n_steps: int, every: int, progr
             if stops is not None:
                 _apply_stops(sim, stops[k])
         mujoco.mj_step(model, data)  # sensors and energy of the state before the step
+        if wrench is not None:
+            wrench[k] = data.sensordata[loads]
         if k % every == 0:
             sens[k // every] = data.sensordata
             energy[k // every] = data.energy
@@ -273,6 +278,9 @@ def _run(sim: _Sim, commands: np.ndarray, stops, n_steps: int, every: int, progr
     mujoco.mj_forward(model, data)
     if n_steps % every == 0:
         sens[-1], energy[-1] = data.sensordata, data.energy
+    if wrench is not None:
+        wrench[n_steps] = data.sensordata[loads]
+        sens[:, loads] = _sample_average(wrench, every)[: n_samples * every : every]
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     bar.update(n_steps)
     bad = int(data.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)].number)
@@ -398,6 +406,25 @@ def simulate(
         n_steps=n_steps,
         source=source,
     )
+
+
+def _sample_average(per_step: np.ndarray, every: int) -> np.ndarray:
+    """Triangular average of per-step values over ``+-every`` steps, ``(n_steps + 1, k)``.
+
+    With ``n = every`` steps per sample, the second difference of a position sampled
+    every ``n`` steps of MuJoCo's semi-implicit Euler is exactly the average of the
+    per-step accelerations with weights ``(n - |m|) / n^2``, ``|m| < n``.  Loads reported
+    with the same weights therefore obey Newton's law at the sample rate.  The window is
+    cut and renormalized at both ends.
+    """
+    n = every
+    kernel = (n - np.abs(np.arange(-n + 1, n))) / n**2
+    ones = np.convolve(np.ones(per_step.shape[0]), kernel, mode="same")
+    out = np.stack(
+        [np.convolve(per_step[:, j], kernel, mode="same") for j in range(per_step.shape[1])],
+        axis=1,
+    )
+    return out / ones[:, None]
 
 
 def _progress(lengths: np.ndarray) -> np.ndarray:

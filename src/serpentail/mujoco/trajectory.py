@@ -57,7 +57,9 @@ class Trajectory:
         Commanded cable lengths [m].
     base_force_N, base_moment_Nm : ndarray (n, 3)
         Force and moment of the tail on its mount, in the base frame, the moment about the
-        base origin (the same meaning as ``StaticEquilibrium.base_force_N``).
+        base origin (the same meaning as ``StaticEquilibrium.base_force_N``).  With
+        several time steps per sample, averaged over the steps around the sample as a
+        second difference of the sampled COM sees them (``docs/dynamics.md``).
     com_m, tip_m : ndarray (n, 3)
         The tail's center of mass and the last disk's center, in the base frame [m].
     energy_J : ndarray (n, 2)
