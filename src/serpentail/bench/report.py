@@ -16,6 +16,8 @@ from collections.abc import Sequence
 
 from .cases import SCALING_COMMANDS
 from .methods import MUJOCO_SKIP_MESSAGE
+from .report_tasks import format_dynamics, format_global_search
+from .tables import bullet, fmt_ms, fmt_rate, fmt_ratio, fmt_sci, fmt_us, markdown_table
 
 __all__ = [
     "markdown_table",
@@ -31,87 +33,12 @@ __all__ = [
     "format_scaling",
     "format_long_sweep",
     "format_global_search",
+    "format_dynamics",
     "format_agreement",
     "format_failures",
     "format_machine",
     "format_report",
 ]
-
-
-def markdown_table(headers: Sequence[str], rows: Sequence[Sequence[str]], right=None) -> str:
-    """Format a markdown table with aligned columns.
-
-    Parameters
-    ----------
-    headers : sequence of str
-        The column titles.
-    rows : sequence of sequence of str
-        The cells.
-    right : set of int, optional
-        Indices of the right-aligned columns (default: all but the first).
-
-    Returns
-    -------
-    str
-    """
-    right = set(range(1, len(headers))) if right is None else set(right)
-    widths = [max(len(str(x)) for x in col) for col in zip(headers, *rows, strict=True)]
-
-    def line(cells):
-        parts = [
-            str(c).rjust(w) if i in right else str(c).ljust(w)
-            for i, (c, w) in enumerate(zip(cells, widths, strict=True))
-        ]
-        return "| " + " | ".join(parts) + " |"
-
-    sep = "|".join(
-        "-" * (w + 1) + ":" if i in right else "-" * (w + 2) for i, w in enumerate(widths)
-    )
-    return "\n".join([line(headers), "|" + sep + "|"] + [line(r) for r in rows])
-
-
-def bullet(text: str) -> str:
-    """Format a markdown list item wrapped at 100 columns.
-
-    Parameters
-    ----------
-    text : str
-        The item.
-
-    Returns
-    -------
-    str
-    """
-    return textwrap.fill(text, width=100, initial_indent="- ", subsequent_indent="  ")
-
-
-def fmt_ms(x) -> str:
-    """Format a time in ms (or any positive number) to three digits, ``"-"`` for None."""
-    if x is None:
-        return "-"
-    return f"{x:.3g}" if x < 100 else f"{x:.0f}"
-
-
-fmt_us = fmt_ms
-
-
-def fmt_ratio(r) -> str:
-    """Format a ratio to serpentail cold: ``"1.00x"``, ``"3.2x slower"``, ``"2.1x faster"``."""
-    if r is None:
-        return "-"
-    if 0.95 <= r <= 1.05:
-        return f"{r:.2f}x"
-    return f"{r:.3g}x slower" if r > 1 else f"{1 / r:.3g}x faster"
-
-
-def fmt_rate(x) -> str:
-    """Format a rate (solves per second), ``"-"`` for None."""
-    return "-" if x is None else (f"{x:.3g}" if x < 1000 else f"{x:.0f}")
-
-
-def fmt_sci(x) -> str:
-    """Format a difference to two significant digits, ``"-"`` for None."""
-    return "-" if x is None else f"{x:.2g}"
 
 
 def format_header(report: dict, title: str | None = None) -> list[str]:
@@ -286,47 +213,6 @@ def format_long_sweep(report: dict) -> list[str]:
             "sweep() of a spatial uniform-bend command (segment totals beta 0 -> 30 / 30 deg, "
             "gamma 0 -> 10 / -10 deg), then to_csv to a file; the output is meant to cost "
             "no more than the solves"
-        )
-    )
-    return out + [""]
-
-
-def format_global_search(report: dict) -> list[str]:
-    """Format the global-search table: cold and global solves of the paper's tail.
-
-    Parameters
-    ----------
-    report : dict
-        A report of :func:`~serpentail.bench.run.run_benchmark` (no lines without its
-        ``global_search`` section).
-
-    Returns
-    -------
-    list of str
-    """
-    gs = report.get("global_search")
-    if not gs:
-        return []
-    rows = [
-        [
-            c["command"],
-            fmt_ms(c["cold_ms"]),
-            fmt_ms(c["global_ms"]),
-            f"{c['ratio']:.0f}x",
-            str(c["equilibria"]),
-            f"{c['energy_below_cold_J']:.3g}" if c["energy_below_cold_J"] > 1e-9 else "0",
-        ]
-        for c in gs["cases"]
-    ]
-    headers = ["command", "cold ms", "global ms", "global / cold", "equilibria", "dE vs cold J"]
-    out = ["## Global search", "", markdown_table(headers, rows, right=set(range(1, 6))), ""]
-    out.append(
-        bullet(
-            f"solve_statics(..., search='global') on the paper's tail: the cold default, "
-            f"continuation from the straight tail, {gs['n_random']} random starts (seed "
-            f"{gs['seed']}) and mirror images; medians of {gs['repeats']} run(s); "
-            f"equilibria: distinct stable ones found; dE: how much lower the global "
-            f"answer's energy is than the cold default's"
         )
     )
     return out + [""]
@@ -580,6 +466,7 @@ def format_report(report: dict) -> str:
     """
     out = format_header(report) + format_methods(report) + format_startup(report)
     out += format_scaling(report) + format_long_sweep(report) + format_global_search(report)
+    out += format_dynamics(report)
     out += format_agreement(report) + format_failures(report)
     out += format_machine(report)
     return "\n".join(out)

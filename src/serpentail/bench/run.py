@@ -47,6 +47,7 @@ from .cases import (
     section5_cases,
     study_cases,
 )
+from .dynamics import run_dynamics
 from .global_search import time_global_search
 from .long_sweep import LONG_SWEEP_STEPS, time_long_sweep
 from .machine import load_average, machine_info
@@ -513,6 +514,9 @@ def run_benchmark(
         log(f"bench: long sweep, {config.long_sweep_steps} steps to CSV ...")
         report["long_sweep"] = time_long_sweep(config.long_sweep_steps, log)
     report["global_search"] = time_global_search(config.quick, log=log)
+
+    if config.mujoco:
+        report["dynamics"] = run_dynamics(1 if config.quick else 3, log)
     warm = {"warm sweep()": sweep_results, "warm loop": loop_results}
     others = {"SLSQP-FD": baseline_results, "MuJoCo": mujoco_results}
     agree = _agreements(cases, cold_t.results, shared, shared_cases, shared_cold, warm, others)

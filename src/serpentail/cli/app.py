@@ -28,7 +28,7 @@ from collections.abc import Sequence
 
 from .._version import __version__
 from ..errors import SerpentailError, SolverError
-from . import bench, design, export_mjcf, reproduce, solve, sweep, view
+from . import bench, design, export_mjcf, reproduce, simulate, solve, sweep, view
 from ._common import (
     EXIT_CODES,
     EXIT_INPUT,
@@ -48,6 +48,7 @@ SUBCOMMANDS: tuple[types.ModuleType, ...] = (
     reproduce,
     sweep,
     export_mjcf,
+    simulate,
     bench,
     view,
 )

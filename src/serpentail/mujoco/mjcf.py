@@ -83,6 +83,13 @@ class SimulationOptions:
         Extra rotor inertia of every joint, chain order ``[beta_1, gamma_1, ...]``
         [kg m^2].  None (default) adds none: the exported tail has only the inertia of its
         bodies.  :func:`serpentail.mujoco.settle` uses it to slow the light distal joints.
+    stop_solref : tuple of float, optional
+        ``solref`` of the joint stops alone; None (default): the same as ``solref``.
+    joint_friction_Nm : float
+        Dry friction of every hinge (MuJoCo ``frictionloss``) [N m]; 0 by default.
+    disk_inertia_radius_m : float, optional
+        Radius of the thin uniform disks whose inertias the disks get [m]; None (default):
+        the hole radius (:func:`body_inertias`).
     """
 
     timestep_s: float = 1e-3
@@ -92,6 +99,9 @@ class SimulationOptions:
     integrator: str = "implicitfast"
     solver_tolerance: float = 1e-10
     armature_kg_m2: tuple[float, ...] | None = None
+    joint_friction_Nm: float = 0.0
+    disk_inertia_radius_m: float | None = None
+    stop_solref: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         checks = [
@@ -99,13 +109,18 @@ class SimulationOptions:
             ("solver_tolerance", self.solver_tolerance, ">0"),
         ]
         checks.append(("joint_damping_Nms_per_rad", self.joint_damping_Nms_per_rad, ">=0"))
+        checks.append(("joint_friction_Nm", self.joint_friction_Nm, ">=0"))
+        if self.disk_inertia_radius_m is not None:
+            checks.append(("disk_inertia_radius_m", self.disk_inertia_radius_m, ">0"))
         for key, value, rule in checks:
             try:
                 check_number(f"SimulationOptions.{key}", value, "", rule)
             except DesignError as exc:
                 raise CommandError(str(exc)) from None
-        if self.solref is not None and len(self.solref) != 2:
-            raise CommandError(f"SimulationOptions.solref = {self.solref!r}: need 2 numbers")
+        for key in ("solref", "stop_solref"):
+            value = getattr(self, key)
+            if value is not None and len(value) != 2:
+                raise CommandError(f"SimulationOptions.{key} = {value!r}: need 2 numbers")
         if self.armature_kg_m2 is not None:
             arm = np.asarray(self.armature_kg_m2, dtype=float)
             if arm.ndim != 1 or not np.all(np.isfinite(arm)) or np.any(arm < 0):
@@ -122,6 +137,13 @@ class SimulationOptions:
         if self.solref is None:
             return (2.0 * self.timestep_s, 1.0)
         return (float(self.solref[0]), float(self.solref[1]))
+
+    @property
+    def joint_stop_solref(self) -> tuple[float, float]:
+        """``solref`` written for the joint stops: ``stop_solref``, else ``constraint_solref``."""
+        if self.stop_solref is None:
+            return self.constraint_solref
+        return (float(self.stop_solref[0]), float(self.stop_solref[1]))
 
 
 @dataclass(frozen=True)
@@ -148,14 +170,18 @@ class BodyInertias:
     diag_inertia_kg_m2: np.ndarray
 
 
-def body_inertias(design: TailDesign) -> BodyInertias:
-    """Return the masses, COMs and (assumed) inertias of the bodies (:class:`BodyInertias`)."""
+def body_inertias(design: TailDesign, disk_radius_m: float | None = None) -> BodyInertias:
+    """Return the masses, COMs and (assumed) inertias of the bodies (:class:`BodyInertias`).
+
+    ``disk_radius_m`` [m] is the radius of the thin disks (default: the hole radius).
+    """
     arr = design.arrays
     n_sub = arr.n_subsegments
     mass = np.empty(2 * n_sub)
     com = np.zeros((2 * n_sub, 3))
     inertia = np.empty((2 * n_sub, 3))
-    r_disk, r_joint = design.hole_radius_m, design.spring_radius_m
+    r_disk = design.hole_radius_m if disk_radius_m is None else disk_radius_m
+    r_joint = design.spring_radius_m
     for i in range(n_sub):
         m_j = max(float(arr.joint_center_mass_kg[i]), MIN_MASS_KG)
         m_d = max(float(arr.disk_mass_kg[i]), MIN_MASS_KG)
@@ -269,7 +295,8 @@ def to_mjcf(
     spring_len = _checked_spring_lengths(design)
     armature = _checked_armature(design, opt)
     lines = _header_lines(design, opt)
-    lines += ["  <worldbody>"] + _body_lines(design, armature) + ["  </worldbody>"]
+    inert = body_inertias(design, opt.disk_inertia_radius_m)
+    lines += ["  <worldbody>"] + _body_lines(design, armature, inert) + ["  </worldbody>"]
     lines += ["  <tendon>"] + _tendon_lines(design, lcmd, spring_len, opt) + ["  </tendon>"]
     lines += ["</mujoco>", ""]
     return "\n".join(lines)
@@ -303,6 +330,7 @@ def _header_lines(design: TailDesign, opt: SimulationOptions) -> list[str]:
     """Return the model's opening lines: compiler, options and defaults."""
     lim = design.joint_limit_rad
     solref, solimp = _vec(opt.constraint_solref), _vec(opt.solimp)
+    friction = f' frictionloss="{_num(opt.joint_friction_Nm)}"' if opt.joint_friction_Nm > 0 else ""
     return [
         f"<mujoco model={quoteattr(design.name or 'serpentail tail')}>",
         "  <!-- generated by serpentail.mujoco.to_mjcf; SI units, world frame = base frame"
@@ -313,7 +341,7 @@ def _header_lines(design: TailDesign, opt: SimulationOptions) -> list[str]:
         f'tolerance="{_num(opt.solver_tolerance)}"/>',
         "  <default>",
         f'    <joint type="hinge" limited="true" range="{_vec([-lim, lim])}" '
-        f'damping="{_num(opt.joint_damping_Nms_per_rad)}" solreflimit="{solref}" '
+        f'damping="{_num(opt.joint_damping_Nms_per_rad)}"{friction} solreflimit="{solref}" '
         f'solimplimit="{solimp}"/>',
         '    <geom contype="0" conaffinity="0" group="1"/>',
         '    <site size="0.001"/>',
@@ -358,9 +386,8 @@ def _inertial(inert: BodyInertias, body: int, indent: str) -> str:
     )
 
 
-def _body_lines(design: TailDesign, arm: np.ndarray) -> list[str]:
+def _body_lines(design: TailDesign, arm: np.ndarray, inert: BodyInertias) -> list[str]:
     """Return the body tree: the base plate, then a joint center and a disk per subsegment."""
-    inert = body_inertias(design)
     parent_anchor, child_anchor = spring_anchor_local_m(design)
     a, b = design.disk_to_joint_m, design.joint_to_disk_m
     r_h, r_sp = design.hole_radius_m, design.spring_radius_m
