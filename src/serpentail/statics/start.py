@@ -96,8 +96,8 @@ def start_from(design: TailDesign, lcmd: np.ndarray, initial) -> Start:
             raise CommandError("initial: the previous result belongs to a tail of another shape")
         warm = Candidate(initial.q.copy(), initial.taut.copy(), initial.stop_sign.copy(), 0)
         return Start(initial.q.copy(), warm)
-    try:
-        q0 = np.asarray(initial, dtype=float)
+    try:  # a copy: the kernels need a writeable array (results hold read-only ones)
+        q0 = np.array(initial, dtype=float)
     except (TypeError, ValueError):
         raise CommandError(
             f"initial: need {design.n_joints} joint angles in rad or a previous result, "
