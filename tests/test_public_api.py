@@ -21,6 +21,8 @@ PUBLIC_NAMES = [
     "solve_statics", "solve_statics_paper", "split_angles", "straight_cable_lengths",
     "sweep", "uniform_bend", "uniform_bend_rad",
 ]  # fmt: skip
+#: Names added since, each with its issue: the workspace (issue 13, item 4).
+ADDED_NAMES = ["WorkspaceResult", "workspace"]
 
 
 def _run(code: str) -> str:
@@ -31,18 +33,18 @@ def _run(code: str) -> str:
 
 def test_the_same_39_names():
     assert len(PUBLIC_NAMES) == 39
-    assert sorted(st.__all__) == sorted(PUBLIC_NAMES)
+    assert sorted(st.__all__) == sorted(PUBLIC_NAMES + ADDED_NAMES)
 
 
 def test_every_name_resolves_and_is_listed_by_dir():
-    for name in PUBLIC_NAMES:
+    for name in PUBLIC_NAMES + ADDED_NAMES:
         assert getattr(st, name) is not None
-    assert set(PUBLIC_NAMES) <= set(dir(st))
+    assert set(PUBLIC_NAMES + ADDED_NAMES) <= set(dir(st))
 
 
 def test_star_import_gives_every_name():
     out = _run("from serpentail import *; print(sorted(k for k in dir() if not k.startswith('_')))")
-    assert out == str(sorted(PUBLIC_NAMES))
+    assert out == str(sorted(PUBLIC_NAMES + ADDED_NAMES))
 
 
 def test_import_loads_no_numerical_stack():

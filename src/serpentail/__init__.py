@@ -66,6 +66,8 @@ _SOURCES = {
     "Study": "studies",
     "paper_study": "studies",
     "run_study": "studies",
+    "WorkspaceResult": "inverse.workspace",
+    "workspace": "inverse.workspace",
 }
 
 __all__ = sorted(_SOURCES)

@@ -17,7 +17,8 @@ legend of family plots.
 
 The modules, by concern: ``_side_view`` (the points of a side view and drawing them),
 ``_labels`` (titles, axis labels, step markings, legend entries), ``_configurations``
-(Fig. 3, 5, 7, 8), ``_tension`` (Fig. 4, 6) and ``_save`` (atomic, reproducible files).
+(Fig. 3, 5, 7, 8), ``_tension`` (Fig. 4, 6), ``_workspace`` (workspace projections) and
+``_save`` (atomic, reproducible files).
 matplotlib is imported only by the functions that draw or save, so importing this
 package does not load it.
 
@@ -43,6 +44,7 @@ from ._side_view import (
     side_view,
 )
 from ._tension import figure_tension
+from ._workspace import figure_workspace
 
 __all__ = [
     "SideView",
@@ -56,6 +58,7 @@ __all__ = [
     "figure_configurations",
     "figure_tension",
     "figure_family",
+    "figure_workspace",
     "save_figure",
     "STYLES",
     "STATUS_COLORS",
