@@ -2,7 +2,8 @@
 
 :func:`format_report` joins, in order: :func:`format_header` (the cases and the first
 call), :func:`format_methods` (the method table and its notes), :func:`format_startup`,
-:func:`format_scaling`, :func:`format_long_sweep`, :func:`format_agreement`,
+:func:`format_scaling`, :func:`format_long_sweep`, :func:`format_workspace`,
+:func:`format_agreement`,
 :func:`format_failures` and
 :func:`format_machine`; each takes the report of
 :func:`serpentail.bench.run.run_benchmark` and returns a list of lines.
@@ -29,6 +30,7 @@ __all__ = [
     "format_startup",
     "format_scaling",
     "format_long_sweep",
+    "format_workspace",
     "format_agreement",
     "format_failures",
     "format_machine",
@@ -289,6 +291,46 @@ def format_long_sweep(report: dict) -> list[str]:
     return out + [""]
 
 
+def format_workspace(report: dict) -> list[str]:
+    """Format the workspace line: a workspace of the paper's tail, end to end.
+
+    Parameters
+    ----------
+    report : dict
+        A report of :func:`~serpentail.bench.run.run_benchmark` (no lines without its
+        ``workspace`` section).
+
+    Returns
+    -------
+    list of str
+    """
+    ws = report.get("workspace")
+    if not ws:
+        return []
+    rows = [
+        [
+            str(ws["samples"]),
+            str(ws["held"]),
+            f"{ws['solve_s']:.2f}",
+            f"{ws['write_s']:.2f}",
+            f"{ws['total_s']:.2f}",
+            f"{ws['target_s']:g}",
+            fmt_rate(ws["samples_per_s"]),
+        ]
+    ]
+    headers = ["samples", "held", "workspace() s", "files s", "total s", "target s",
+               "samples/s"]  # fmt: skip
+    out = ["## Workspace", "", markdown_table(headers, rows, right=set(range(7))), ""]
+    out.append(
+        bullet(
+            "serpentail.workspace of the paper's tail (tip, no tension bounds, seed 0), then "
+            "points.csv, summary.json and the figure (PNG, SVG), as `serpentail workspace` "
+            "writes them; the target (total, for 10 000 samples) is printed, not asserted"
+        )
+    )
+    return out + [""]
+
+
 def _scaling_table(sc: dict) -> str:
     commands = sc.get("commands", list(SCALING_COMMANDS))
     has_bl = any(r["slsqp_fd_ms"] is not None for r in sc["sizes"])
@@ -536,7 +578,7 @@ def format_report(report: dict) -> str:
         Plain text / markdown, the sections in the order of this module's docstring.
     """
     out = format_header(report) + format_methods(report) + format_startup(report)
-    out += format_scaling(report) + format_long_sweep(report)
+    out += format_scaling(report) + format_long_sweep(report) + format_workspace(report)
     out += format_agreement(report) + format_failures(report)
     out += format_machine(report)
     return "\n".join(out)

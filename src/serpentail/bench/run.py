@@ -57,6 +57,7 @@ from .methods import (
 from .scaling import run_scaling
 from .startup import fresh_process, time_startup
 from .timing import Raised, Timings, call, summarize, time_cases
+from .workspace import WORKSPACE_SAMPLES, time_workspace
 
 __all__ = ["BenchConfig", "method_summary", "run_benchmark"]
 
@@ -96,6 +97,9 @@ class BenchConfig:
     long_sweep_steps : int
         Steps of the long sweep solved and written to CSV end to end (0: not run;
         :mod:`~serpentail.bench.long_sweep`).
+    workspace_samples : int
+        Samples of the workspace of the paper's tail, sampled, solved and written end to
+        end (0: not run; :mod:`~serpentail.bench.workspace`).
     raise_errors : bool
         Let an exception of a method propagate (``--debug``) instead of counting it as
         that case's failure.
@@ -116,6 +120,7 @@ class BenchConfig:
     startup: bool = True
     startup_runs: int = 5
     long_sweep_steps: int = LONG_SWEEP_STEPS
+    workspace_samples: int = WORKSPACE_SAMPLES
     raise_errors: bool = False
 
     def __post_init__(self) -> None:
@@ -127,6 +132,9 @@ class BenchConfig:
         steps = self.long_sweep_steps
         if not isinstance(steps, (int, np.integer)) or isinstance(steps, bool) or steps < 0:
             raise CommandError(f"long_sweep_steps = {steps!r}: need an integer >= 0")
+        ws = self.workspace_samples
+        if not isinstance(ws, (int, np.integer)) or isinstance(ws, bool) or ws < 0:
+            raise CommandError(f"workspace_samples = {ws!r}: need an integer >= 0")
         if not self.scaling_subsegments or min(self.scaling_subsegments) < 1:
             raise CommandError(
                 f"scaling_subsegments = {self.scaling_subsegments!r}: need integers >= 1"
@@ -160,6 +168,7 @@ class BenchConfig:
             time_budget_s=2.0,
             startup_runs=2,
             long_sweep_steps=2000,
+            workspace_samples=256,
         )
         return replace(base, **changes)
 
@@ -455,7 +464,8 @@ def run_benchmark(
         ``config``, ``machine``, ``first_call_ms``, ``fresh_process``, ``startup``,
         ``methods`` (one entry per method: cases, failures, median/max ms, solves/s, ratio
         to serpentail cold, per-case times), ``baseline_case``, ``scaling``,
-        ``agreement``, ``long_sweep``, ``skipped`` (method -> reason) and ``wall_s``.
+        ``agreement``, ``long_sweep``, ``workspace``, ``skipped`` (method -> reason) and
+        ``wall_s``.
     """
     config = config or BenchConfig()
     log = log or (lambda line: None)
@@ -509,6 +519,9 @@ def run_benchmark(
     if config.long_sweep_steps:
         log(f"bench: long sweep, {config.long_sweep_steps} steps to CSV ...")
         report["long_sweep"] = time_long_sweep(config.long_sweep_steps, log)
+    if config.workspace_samples:
+        log(f"bench: workspace, {config.workspace_samples} samples, end to end ...")
+        report["workspace"] = time_workspace(config.workspace_samples, log)
     warm = {"warm sweep()": sweep_results, "warm loop": loop_results}
     others = {"SLSQP-FD": baseline_results, "MuJoCo": mujoco_results}
     agree = _agreements(cases, cold_t.results, shared, shared_cases, shared_cold, warm, others)
