@@ -183,9 +183,10 @@ def test_the_sampled_commands_are_feasible_from_their_start():
     assert len(plan.lengths_m) == 4 * LINE_STEPS + 3 and len(plan.lines()) == 5
     assert np.all(np.abs(plan.q_start) <= DESIGN.joint_limit_rad)
     slack = plan.lengths_m - st.cable_lengths(DESIGN, plan.q_start)
-    assert np.all(slack >= 0.0)
-    assert np.all(slack[plan.family == "joint"] == 0.0)  # every cable taut
-    assert np.all(slack <= plan.offset_max_m + 1e-15)
+    bend, joint = slack[plan.family == "bend"], slack[plan.family == "joint"]
+    assert np.all(bend >= 0.0) and np.all(bend <= plan.offset_max_m + 1e-15)  # let out
+    assert np.all(joint <= 0.0) and np.all(joint >= -plan.pretension_max_m - 1e-15)  # pulled
+    assert np.all(plan.pretension_max_m <= 0.005)  # a few mm at most [m]
     steps = np.diff(plan.q_start[:LINE_STEPS], axis=0)  # one coordinate varies along a line
     assert np.all(np.count_nonzero(steps, axis=1) <= DESIGN.n_subsegments)
 

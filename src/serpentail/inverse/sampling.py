@@ -1,10 +1,10 @@
 """How the workspace is sampled: cable commands on short lines through a box.
 
-A command is feasible exactly when some configuration within the joint limits has cable
-paths no longer than it: ``L_cmd = L(q) + delta`` with ``delta >= 0``.  Sampling ``q``
-within the limits and ``delta >= 0`` therefore never wastes a solve on an infeasible
-command (those cost a feasibility search each), and every feasible command is of this
-form.  Two families of commands share the samples, line by line:
+A command is feasible when some configuration within the joint limits has cable paths
+no longer than it: ``L_cmd = L(q) + delta`` with ``delta >= 0`` always is, and every
+feasible command is of this form.  Infeasible commands are worth avoiding: each costs a
+search for the nearest feasible point.  Two families of commands share the samples,
+line by line:
 
 ``"bend"`` (even lines)
     The paper's recipe: every joint of segment ``j`` bends by the same ``(beta_j,
@@ -13,21 +13,16 @@ form.  Two families of commands share the samples, line by line:
     ``[0, 1]`` (half of the cables keep their recipe length, the others go slack by up
     to ``delta_max_c``).  ``delta_max_c`` is :data:`OFFSET_FRACTION` of the cable's
     first-order length change when every subsegment it spans bends by the joint limit
-    toward it (``hole_radius * limit * subsegments spanned``).  These commands let the
-    tail sag under gravity, with slack cables.
+    toward it (``hole_radius * limit * subsegments spanned``).  These commands are
+    feasible by construction and let the tail sag under gravity, on slack cables.
 ``"joint"`` (odd lines)
-    Every joint angle independently uniform in ``[-limit, +limit]``, and the command is
-    exactly that configuration's cable paths (``delta = 0``): non-uniform bends, and the
-    commands on the edge of the feasible set, where every cable is taut and pre-tensioned.
-
-Each family's box of parameters (``2 n_segments + C`` for "bend", ``2N`` for "joint")
-is sampled by lines of :data:`LINE_STEPS` commands: a line's base point is the next
-point of a scrambled Sobol sequence (seeded), and along the line one coordinate (the
-family's ``k``-th line sweeps bend or joint coordinate ``k mod d``) runs over its whole
-range, upwards on even passes over the coordinates and downwards on odd ones.  Every
-sample is thus uniform in its family's box, the box's faces (joint limits) are sampled
-exactly, and consecutive commands of a line are close, so that each line is solved by
-continuation (:func:`serpentail.sweep`) in one batched compiled call where it can.
+    Every joint angle independently uniform in ``[-limit, +limit]``, and every cable
+    commanded slightly shorter than that configuration's path, by ``u *
+    pretension_max_c`` (``u`` uniform in ``[0, 1]``; :data:`PRETENSION_FRACTION` of the
+    same first-order scale).  Non-uniform bends, with every cable pulled: the
+    pre-tensioned equilibria that ``tension_min_N > 0`` asks for.  The shortening is small
+    enough that the tail can take it up by bending a little more (on the paper's tail no
+    such command was infeasible in our runs); an infeasible one is counted as rejected.
 
 The order of the samples comes from integers only (line and step numbers), never from a
 computed length, so the same seed gives the same commands, in the same order, on every
@@ -44,7 +39,14 @@ from ..design.tail import TailDesign
 from ..model.cables import cable_lengths
 from ..model.kinematic_model import uniform_bend_rad
 
-__all__ = ["FAMILIES", "LINE_STEPS", "OFFSET_FRACTION", "SamplePlan", "sample_plan"]
+__all__ = [
+    "FAMILIES",
+    "LINE_STEPS",
+    "OFFSET_FRACTION",
+    "PRETENSION_FRACTION",
+    "SamplePlan",
+    "sample_plan",
+]
 
 #: Commands per line; each line is solved by continuation from its first command.
 LINE_STEPS = 32
@@ -52,6 +54,9 @@ LINE_STEPS = 32
 #: change at the joint limits: half the range lets the tail hang on slack cables without
 #: spending most samples on the one limp configuration.
 OFFSET_FRACTION = 0.5
+#: Largest shortening of a "joint" command, as a fraction of the same scale: a few mm on
+#: the paper's tail, enough to pre-tension every cable, small enough to stay feasible.
+PRETENSION_FRACTION = 0.03
 #: The families of commands, in the order of the lines (even lines "bend", odd "joint").
 FAMILIES = ("bend", "joint")
 
@@ -65,9 +70,9 @@ class SamplePlan:
     lengths_m : ndarray, shape (K, C)
         Commanded cable lengths [m].
     q_start : ndarray, shape (K, 2N)
-        The sampled configuration behind each command [rad]: it meets the command
-        (``L(q) <= lengths_m``), so a solve that starts from it needs no search for a
-        feasible point.  It is not the equilibrium.
+        The sampled configuration behind each command [rad], where a solve starts: it
+        meets a "bend" command (``L(q) <= lengths_m``), and nearly meets a "joint" one.
+        It is not the equilibrium.
     family : ndarray of str, shape (K,)
         ``"bend"`` or ``"joint"`` (module docstring).
     line : ndarray of int, shape (K,)
@@ -76,6 +81,8 @@ class SamplePlan:
         Position of each command along its line.
     offset_max_m : ndarray, shape (C,)
         Largest offset ``delta_max_c`` of a "bend" command [m].
+    pretension_max_m : ndarray, shape (C,)
+        Largest shortening of a "joint" command [m].
     """
 
     lengths_m: np.ndarray
@@ -84,6 +91,7 @@ class SamplePlan:
     line: np.ndarray
     step: np.ndarray
     offset_max_m: np.ndarray
+    pretension_max_m: np.ndarray
 
     def lines(self) -> list[slice]:
         """One slice of the samples per line, in order."""
@@ -92,10 +100,14 @@ class SamplePlan:
         return [slice(int(a), int(b)) for a, b in zip(starts, stops, strict=True)]
 
 
-def offset_max_m(design: TailDesign) -> np.ndarray:
-    """``delta_max_c`` of every cable, ``(C,)`` [m] (module docstring)."""
+def length_scale_m(design: TailDesign) -> np.ndarray:
+    """First-order length change of every cable at the joint limits, ``(C,)`` [m].
+
+    ``hole_radius * joint_limit * subsegments spanned``: what a cable shortens when every
+    subsegment it spans bends by the limit toward it.
+    """
     spanned = np.asarray(design.arrays.cable_end_disk, dtype=float)
-    return OFFSET_FRACTION * design.hole_radius_m * design.joint_limit_rad * spanned
+    return design.hole_radius_m * design.joint_limit_rad * spanned
 
 
 def _sobol(dim: int, n: int, seed: int, family: int) -> np.ndarray:
@@ -120,17 +132,18 @@ def _line_parameters(base: np.ndarray, k: int, n_swept: int, steps: int) -> np.n
     return u
 
 
-def _commands(design: TailDesign, family: str, u: np.ndarray, offsets: np.ndarray):
+def _commands(design: TailDesign, family: str, u: np.ndarray, scale: np.ndarray):
     """Return configurations ``(n, 2N)`` [rad] and commands ``(n, C)`` [m] for ``u``."""
     lim = design.joint_limit_rad
     if family == "bend":
         n_seg = design.n_segments
         angles = (2.0 * u[:, : 2 * n_seg] - 1.0) * lim
         q = uniform_bend_rad(design, angles[:, :n_seg], angles[:, n_seg:])
-        delta = np.maximum(0.0, 2.0 * u[:, 2 * n_seg :] - 1.0) * offsets
+        delta = np.maximum(0.0, 2.0 * u[:, 2 * n_seg :] - 1.0) * (OFFSET_FRACTION * scale)
         return q, cable_lengths(design, q) + delta
-    q = (2.0 * u - 1.0) * lim
-    return q, cable_lengths(design, q)
+    n_joints = design.n_joints
+    q = (2.0 * u[:, :n_joints] - 1.0) * lim
+    return q, cable_lengths(design, q) - u[:, n_joints:] * (PRETENSION_FRACTION * scale)
 
 
 def sample_plan(design: TailDesign, samples: int, seed: int = 0) -> SamplePlan:
@@ -150,18 +163,21 @@ def sample_plan(design: TailDesign, samples: int, seed: int = 0) -> SamplePlan:
     SamplePlan
     """
     n_lines = -(-samples // LINE_STEPS)
-    dims = {"bend": 2 * design.n_segments + design.n_cables, "joint": design.n_joints}
+    dims = {
+        "bend": 2 * design.n_segments + design.n_cables,
+        "joint": design.n_joints + design.n_cables,
+    }
     swept = {"bend": 2 * design.n_segments, "joint": design.n_joints}
     counts = {"bend": (n_lines + 1) // 2, "joint": n_lines // 2}
     bases = {f: _sobol(dims[f], counts[f], seed, i) for i, f in enumerate(FAMILIES) if counts[f]}
-    offsets = offset_max_m(design)
+    scale = length_scale_m(design)
     configurations, blocks, families, lines, steps = [], [], [], [], []
     for i in range(n_lines):
         family = FAMILIES[i % 2]
         k = i // 2
         n = min(LINE_STEPS, samples - i * LINE_STEPS)
         u = _line_parameters(bases[family][k], k, swept[family], n)
-        q, lengths = _commands(design, family, u, offsets)
+        q, lengths = _commands(design, family, u, scale)
         configurations.append(q)
         blocks.append(lengths)
         families += [family] * n
@@ -173,5 +189,6 @@ def sample_plan(design: TailDesign, samples: int, seed: int = 0) -> SamplePlan:
         family=np.array(families),
         line=np.concatenate(lines),
         step=np.concatenate(steps),
-        offset_max_m=offsets,
+        offset_max_m=OFFSET_FRACTION * scale,
+        pretension_max_m=PRETENSION_FRACTION * scale,
     )

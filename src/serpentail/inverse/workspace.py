@@ -38,6 +38,7 @@ import numpy as np
 from ..design.tail import TailDesign
 from ..errors import CommandError
 from ..fileio import write_atomic
+from ..model.cables import cable_lengths
 from ..progress import Progress
 from ..statics.equilibrium import StaticEquilibrium, Tolerances
 from ..statics.solver import solve_statics
@@ -373,14 +374,35 @@ def _rejection(eq: StaticEquilibrium, tension_min_N: float, tension_max_N) -> st
     return None
 
 
+def _solve_from(design: TailDesign, lengths_m: np.ndarray, q_start: np.ndarray):
+    """Solve one command from its sampled configuration (see :func:`solve_line`).
+
+    When the configuration does not meet the command (a shortened "joint" command), the
+    command it does meet (every shortened cable at its path length) is solved first, and
+    the command itself warm-started from that equilibrium: a small step, which spares the
+    solver its search for a feasible point.
+    """
+    paths = cable_lengths(design, q_start)
+    if np.all(paths <= lengths_m):
+        return solve_statics(design, lengths_m, q_start)
+    met = solve_statics(design, np.maximum(paths, lengths_m), q_start)
+    if met.success:
+        step = warm_batch([design], lengths_m[None, :], 0, met, None)
+        if step:
+            return step[0]
+        return solve_statics(design, lengths_m, met)
+    return solve_statics(design, lengths_m, q_start)
+
+
 def solve_line(design: TailDesign, lengths_m: np.ndarray, q_start: np.ndarray) -> list:
     """Solve one line of commands by continuation, as :func:`serpentail.sweep` does.
 
     Consecutive commands are solved in one batched compiled call, each warm-started from
     the last (``serpentail.sweep``'s batched path).  A command that the warm start does
     not finish, and the first of the line, is solved by :func:`serpentail.solve_statics`
-    from its sampled configuration ``q_start``, which meets the command: the solver then
-    needs no search for a feasible point, unlike ``sweep``'s cold retry.
+    from its sampled configuration ``q_start``, which meets the command or nearly does:
+    the solver's search for a feasible point then has little or nothing to do, unlike
+    from the uniform-bend start of ``sweep``'s cold retry.
 
     Parameters
     ----------
@@ -406,7 +428,7 @@ def solve_line(design: TailDesign, lengths_m: np.ndarray, q_start: np.ndarray) -
             if batch:
                 previous = batch[-1]
                 continue
-        eq = solve_statics(design, lengths_m[k], q_start[k])
+        eq = _solve_from(design, lengths_m[k], q_start[k])
         results.append(eq)
         previous = eq if eq.success else None
         k += 1
