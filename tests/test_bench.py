@@ -132,6 +132,16 @@ def test_quick_long_sweep_section(quick_report):
     assert "## Long sweep" in proc.stdout
 
 
+def test_quick_workspace_section(quick_report):
+    proc, rep = quick_report
+    ws = rep["workspace"]
+    assert ws["samples"] == 256 and ws["held"] + sum(ws["rejected"].values()) == 256
+    assert ws["held"] > 200  # the paper's tail holds nearly every sampled command
+    assert ws["solve_s"] > 0 and ws["write_s"] > 0 and ws["target_s"] == 30.0
+    assert ws["total_s"] == pytest.approx(ws["solve_s"] + ws["write_s"])
+    assert "## Workspace" in proc.stdout
+
+
 def test_quick_startup_section(quick_report):
     _, rep = quick_report
     st = rep["startup"]
