@@ -63,6 +63,9 @@ REJECTION_REASONS = (
 PROGRESS_MIN_SAMPLES = 200
 #: Tensions may pass a bound by the solver's own multiplier tolerance [N] (round-off).
 TENSION_BOUND_TOL_N = Tolerances().multiplier
+#: Steps of the continuation from the command a "joint" sample's configuration meets to
+#: its shortened command (one compiled call).
+SHORTENING_STEPS = 4
 #: Files that :meth:`WorkspaceResult.write` writes.
 POINTS_FILE, SUMMARY_FILE = "points.csv", "summary.json"
 
@@ -374,24 +377,35 @@ def _rejection(eq: StaticEquilibrium, tension_min_N: float, tension_max_N) -> st
     return None
 
 
-def _solve_from(design: TailDesign, lengths_m: np.ndarray, q_start: np.ndarray):
-    """Solve one command from its sampled configuration (see :func:`solve_line`).
+def _solve_cold(design: TailDesign, lengths_m: np.ndarray, q_start: np.ndarray):
+    """Solve from the solver's own start (the uniform bend), else from ``q_start``."""
+    eq = solve_statics(design, lengths_m)
+    return eq if eq.success else solve_statics(design, lengths_m, q_start)
 
-    When the configuration does not meet the command (a shortened "joint" command), the
-    command it does meet (every shortened cable at its path length) is solved first, and
-    the command itself warm-started from that equilibrium: a small step, which spares the
-    solver its search for a feasible point.
+
+def _solve_from(design: TailDesign, lengths_m: np.ndarray, q_start: np.ndarray):
+    """Solve one command that starts a line or that the warm start did not finish.
+
+    From the solver's own start (the uniform bend that best meets the command), and, if
+    that fails, from the sampled configuration ``q_start``.  When ``q_start`` does not
+    meet the command (a shortened "joint" command), the command it does meet (every
+    shortened cable at its path length) is solved first, and the command itself reached
+    from that equilibrium by a short continuation (:data:`SHORTENING_STEPS` steps in one
+    compiled call): the shortened command is never searched for from far away.
     """
     paths = cable_lengths(design, q_start)
     if np.all(paths <= lengths_m):
-        return solve_statics(design, lengths_m, q_start)
-    met = solve_statics(design, np.maximum(paths, lengths_m), q_start)
-    if met.success:
-        step = warm_batch([design], lengths_m[None, :], 0, met, None)
-        if step:
-            return step[0]
-        return solve_statics(design, lengths_m, met)
-    return solve_statics(design, lengths_m, q_start)
+        return _solve_cold(design, lengths_m, q_start)
+    met_lengths = np.maximum(paths, lengths_m)
+    met = _solve_cold(design, met_lengths, q_start)
+    if not met.success:
+        return _solve_cold(design, lengths_m, q_start)
+    s = np.linspace(0.0, 1.0, SHORTENING_STEPS + 1)[1:, None]
+    path = met_lengths + s * (lengths_m - met_lengths)
+    steps = warm_batch([design] * SHORTENING_STEPS, path, 0, met, None)
+    if len(steps) == SHORTENING_STEPS:
+        return steps[-1]
+    return solve_statics(design, lengths_m, steps[-1] if steps else met)
 
 
 def solve_line(design: TailDesign, lengths_m: np.ndarray, q_start: np.ndarray) -> list:
@@ -400,9 +414,8 @@ def solve_line(design: TailDesign, lengths_m: np.ndarray, q_start: np.ndarray) -
     Consecutive commands are solved in one batched compiled call, each warm-started from
     the last (``serpentail.sweep``'s batched path).  A command that the warm start does
     not finish, and the first of the line, is solved by :func:`serpentail.solve_statics`
-    from its sampled configuration ``q_start``, which meets the command or nearly does:
-    the solver's search for a feasible point then has little or nothing to do, unlike
-    from the uniform-bend start of ``sweep``'s cold retry.
+    as :func:`_solve_from` says, with the sampled configuration ``q_start`` as a second
+    start.
 
     Parameters
     ----------
