@@ -44,7 +44,7 @@ from ..statics.equilibrium import StaticEquilibrium, Tolerances
 from ..statics.solver import solve_statics
 from ..statics.symmetry import canonical_configuration, command_mirrors
 from ..sweep import _warm_batch as warm_batch
-from .sampling import LINE_STEPS, OFFSET_FRACTION, sample_plan
+from .sampling import LINE_STEPS, OFFSET_FRACTION, PRETENSION_FRACTION, sample_plan
 
 __all__ = ["KINDS", "REJECTION_REASONS", "WorkspaceResult", "workspace"]
 
@@ -206,6 +206,7 @@ class WorkspaceResult:
                 "families": {f: int(np.sum(self.family == f)) for f in ("bend", "joint")},
                 "line_steps": LINE_STEPS,
                 "offset_fraction": OFFSET_FRACTION,
+                "pretension_fraction": PRETENSION_FRACTION,
             },
             "extent_mm": {a: pair(self.extent_m[i], 1e3) for i, a in enumerate(axes)},
             "hull_volume_mm3": None if volume is None else volume * 1e9,
@@ -248,7 +249,8 @@ class WorkspaceResult:
                 lines.append(
                     f"convex hull: {volume / 1e6:.2f} dm^3 (an overestimate of a non-convex set)"
                 )
-            for a, (lo, hi) in d["base_moment_envelope_Nm"].items():
+            for a, pair in d["base_moment_envelope_Nm"].items():
+                lo, hi = (0.0 if abs(v) < 5e-4 else v for v in pair)  # no "-0.000"
                 lines.append(f"base moment {a}: {lo:8.3f} .. {hi:7.3f} N m")
             lines.append(f"largest tension: {d['max_tension_N']:.2f} N")
         return "\n".join(lines)
