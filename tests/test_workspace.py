@@ -264,3 +264,26 @@ def test_a_read_only_configuration_is_a_valid_start(ws):
     assert not ws.q.flags.writeable
     eq = st.solve_statics(DESIGN, ws.commanded_lengths_m[0], ws.q[0])
     assert eq.success and eq.stable
+
+
+def test_a_symmetric_command_gets_the_answer_of_the_mirror_rule():
+    """Antagonistic 30 deg is mirror-symmetric with two mirror-image answers (gamma -> -gamma).
+
+    Whichever one a line ends on, the workspace keeps the one whose first clearly non-zero
+    gamma is positive (docs/model.md, "Mirror-symmetric answers").
+    """
+    import sys
+
+    canonical = sys.modules["serpentail.inverse.workspace"]._canonical
+    lengths = st.cable_lengths(DESIGN, st.uniform_bend(DESIGN, [30, -30], [0, 0]))
+    flip_gamma = np.tile([1.0, -1.0], DESIGN.n_subsegments)
+    first = st.solve_statics(DESIGN, lengths)
+    image = st.solve_statics(DESIGN, lengths, flip_gamma * first.q)
+    assert first.success and image.success
+    assert np.max(np.abs(first.gamma_deg)) > 0.1  # not planar: two distinct answers
+    np.testing.assert_allclose(image.q, flip_gamma * first.q, atol=1e-9)
+    kept = [canonical(DESIGN, eq) for eq in (first, image)]
+    for eq in kept:
+        assert eq.success and eq.stable
+        assert eq.gamma_rad[np.flatnonzero(np.abs(eq.gamma_rad) > 1e-6)[0]] > 0
+    np.testing.assert_allclose(kept[0].q, kept[1].q, atol=1e-7)  # one answer, either way
