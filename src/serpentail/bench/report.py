@@ -2,8 +2,7 @@
 
 :func:`format_report` joins, in order: :func:`format_header` (the cases and the first
 call), :func:`format_methods` (the method table and its notes), :func:`format_startup`,
-:func:`format_scaling`, :func:`format_long_sweep`, :func:`format_workspace`,
-:func:`format_agreement`,
+:func:`format_scaling`, :func:`format_long_sweep`, :func:`format_agreement`,
 :func:`format_failures` and
 :func:`format_machine`; each takes the report of
 :func:`serpentail.bench.run.run_benchmark` and returns a list of lines.
@@ -16,6 +15,7 @@ from collections.abc import Sequence
 
 from .cases import SCALING_COMMANDS
 from .methods import MUJOCO_SKIP_MESSAGE
+from .workspace import format_workspace
 
 __all__ = [
     "markdown_table",
@@ -30,7 +30,6 @@ __all__ = [
     "format_startup",
     "format_scaling",
     "format_long_sweep",
-    "format_workspace",
     "format_agreement",
     "format_failures",
     "format_machine",
@@ -286,46 +285,6 @@ def format_long_sweep(report: dict) -> list[str]:
             "sweep() of a spatial uniform-bend command (segment totals beta 0 -> 30 / 30 deg, "
             "gamma 0 -> 10 / -10 deg), then to_csv to a file; the output is meant to cost "
             "no more than the solves"
-        )
-    )
-    return out + [""]
-
-
-def format_workspace(report: dict) -> list[str]:
-    """Format the workspace line: a workspace of the paper's tail, end to end.
-
-    Parameters
-    ----------
-    report : dict
-        A report of :func:`~serpentail.bench.run.run_benchmark` (no lines without its
-        ``workspace`` section).
-
-    Returns
-    -------
-    list of str
-    """
-    ws = report.get("workspace")
-    if not ws:
-        return []
-    rows = [
-        [
-            str(ws["samples"]),
-            str(ws["held"]),
-            f"{ws['solve_s']:.2f}",
-            f"{ws['write_s']:.2f}",
-            f"{ws['total_s']:.2f}",
-            f"{ws['target_s']:g}",
-            fmt_rate(ws["samples_per_s"]),
-        ]
-    ]
-    headers = ["samples", "held", "workspace() s", "files s", "total s", "target s",
-               "samples/s"]  # fmt: skip
-    out = ["## Workspace", "", markdown_table(headers, rows, right=set(range(7))), ""]
-    out.append(
-        bullet(
-            "serpentail.workspace of the paper's tail (tip, no tension bounds, seed 0), then "
-            "points.csv, summary.json and the figure (PNG, SVG), as `serpentail workspace` "
-            "writes them; the target (total, for 10 000 samples) is printed, not asserted"
         )
     )
     return out + [""]

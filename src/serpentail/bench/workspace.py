@@ -13,7 +13,7 @@ import tempfile
 import time
 from collections.abc import Callable
 
-__all__ = ["WORKSPACE_SAMPLES", "WORKSPACE_TARGET_S", "time_workspace"]
+__all__ = ["WORKSPACE_SAMPLES", "WORKSPACE_TARGET_S", "format_workspace", "time_workspace"]
 
 #: Samples of the workspace in a full run.
 WORKSPACE_SAMPLES = 10_000
@@ -69,3 +69,44 @@ def time_workspace(samples: int, log: Callable[[str], None] | None = None) -> di
             f"{res.held} held"
         )
     return out
+
+
+def format_workspace(report: dict) -> list[str]:
+    """Format the "Workspace" section of a benchmark report (markdown lines).
+
+    Parameters
+    ----------
+    report : dict
+        A report of :func:`~serpentail.bench.run.run_benchmark` (no lines without its
+        ``workspace`` section).
+
+    Returns
+    -------
+    list of str
+    """
+    ws = report.get("workspace")
+    if not ws:
+        return []
+    headers = ["samples", "held", "workspace() s", "files s", "total s", "target s", "samples/s"]
+    cells = [
+        str(ws["samples"]),
+        str(ws["held"]),
+        f"{ws['solve_s']:.2f}",
+        f"{ws['write_s']:.2f}",
+        f"{ws['total_s']:.2f}",
+        f"{ws['target_s']:g}",
+        f"{ws['samples_per_s']:.0f}",
+    ]
+    widths = [max(len(h), len(c)) for h, c in zip(headers, cells, strict=True)]
+    return [
+        "## Workspace",
+        "",
+        "| " + " | ".join(h.rjust(w) for h, w in zip(headers, widths, strict=True)) + " |",
+        "|" + "|".join("-" * (w + 1) + ":" for w in widths) + "|",
+        "| " + " | ".join(c.rjust(w) for c, w in zip(cells, widths, strict=True)) + " |",
+        "",
+        "- serpentail.workspace of the paper's tail (tip, no tension bounds, seed 0), then",
+        "  points.csv, summary.json and the figure (PNG, SVG), as `serpentail workspace`",
+        "  writes them; the target (total, for 10 000 samples) is printed, not asserted",
+        "",
+    ]
