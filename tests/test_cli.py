@@ -476,6 +476,7 @@ def test_every_subcommand_follows_the_protocol():
         "design",
         "reproduce",
         "sweep",
+        "workspace",
         "export-mjcf",
         "simulate",
         "bench",
@@ -486,5 +487,6 @@ def test_every_subcommand_follows_the_protocol():
         assert callable(mod.add_arguments) and callable(mod.run)
     parser = build_parser()
     for name in names:
-        args = parser.parse_args([name] if name != "sweep" else [name, "parallel"])
+        required = {"sweep": ["parallel"], "workspace": ["--out", "ws"]}
+        args = parser.parse_args([name, *required.get(name, [])])
         assert args.command == name and hasattr(args, "debug")

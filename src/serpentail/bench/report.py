@@ -18,6 +18,7 @@ from .cases import SCALING_COMMANDS
 from .methods import MUJOCO_SKIP_MESSAGE
 from .report_tasks import format_dynamics, format_global_search
 from .tables import bullet, fmt_ms, fmt_rate, fmt_ratio, fmt_sci, fmt_us, markdown_table
+from .workspace import format_workspace
 
 __all__ = [
     "markdown_table",
@@ -466,7 +467,7 @@ def format_report(report: dict) -> str:
     """
     out = format_header(report) + format_methods(report) + format_startup(report)
     out += format_scaling(report) + format_long_sweep(report) + format_global_search(report)
-    out += format_dynamics(report)
+    out += format_dynamics(report) + format_workspace(report)
     out += format_agreement(report) + format_failures(report)
     out += format_machine(report)
     return "\n".join(out)

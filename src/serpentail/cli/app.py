@@ -28,7 +28,7 @@ from collections.abc import Sequence
 
 from .._version import __version__
 from ..errors import SerpentailError, SolverError
-from . import bench, design, export_mjcf, reproduce, simulate, solve, sweep, view
+from . import bench, design, export_mjcf, reproduce, simulate, solve, sweep, view, workspace
 from ._common import (
     EXIT_CODES,
     EXIT_INPUT,
@@ -47,6 +47,7 @@ SUBCOMMANDS: tuple[types.ModuleType, ...] = (
     design,
     reproduce,
     sweep,
+    workspace,
     export_mjcf,
     simulate,
     bench,
