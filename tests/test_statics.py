@@ -364,6 +364,7 @@ def test_the_phases_are_tried_in_the_documented_order():
     assert [p.name for p in PHASES] == [
         "warm start",
         "Newton from the start",
+        "continuation",
         "SLSQP",
         "feasibility restoration",
         "augmented Lagrangian",

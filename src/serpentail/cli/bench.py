@@ -94,6 +94,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         The subcommand's parser.
     """
     add_common_arguments(parser)
+    parser.add_argument(
+        "--suite",
+        choices=("default", "general"),
+        default="default",
+        help="default: the tables above; general: cold and warm solves on seeded random "
+        "designs and the paper's long tails (docs/performance.md, 'General designs')",
+    )
     parser.epilog = (
         "--profile (kernel profiles) and --busy N (CPU contention) are developer options of "
         "`python benchmarks/run.py` in a checkout of the repository."
@@ -204,6 +211,11 @@ def run(args) -> int:
     for option, given in (("--profile", args.profile), ("--busy", args.busy is not None)):
         if given:
             raise CommandError(DEVELOPER_OPTIONS.format(option=option))
+    if getattr(args, "suite", "default") == "general":
+        from ..bench.general import format_general, run_general
+
+        report = run_general(quick=args.quick, log=log)
+        return write_report(report, args, format_general)
     from ..bench.report import format_report
     from ..bench.run import run_benchmark
 
@@ -213,6 +225,13 @@ def run(args) -> int:
 
 def _exit_code(report: dict) -> int:
     """0, or 3 when serpentail failed a case, or 1 when it raised (a bug), with one line."""
+    if report.get("suite") == "general":
+        missed = report["summary"]["all"]["failed_where_stable_exists"]
+        if not missed:
+            return EXIT_OK
+        print(f"serpentail bench: {missed} failed solves where a stable equilibrium exists",
+              file=sys.stderr)  # fmt: skip
+        return EXIT_CODES["solver"]
     ours = [m for key, m in report["methods"].items() if key.startswith("serpentail")]
     failed = [f"{m['method']}: {m['failures']}" for m in ours if m["failures"]]
     scaling = [e for r in report["scaling"]["sizes"] for e in r["commands"].values()]

@@ -8,17 +8,24 @@
    configuration and active set (not applicable without a previous result);
 2. ``"Newton from the start"``: the same iteration from the active sets read off the
    start (the load-carrying near-taut cables first, then all near-taut ones);
-3. ``"SLSQP"``: an SLSQP descent with exact gradients from the start, then the Newton
-   polish from the active sets read off its end point;
-4. ``"feasibility restoration"``: SLSQP again from the least-violation configuration
+3. ``"continuation"``: the path from the slack straight tail to the command
+   (:func:`~serpentail.statics.continuation.continuation`: gravity on, then the cables
+   reeled in), each step a warm active-set Newton solve; the start plays no part in it,
+   so it is not tried again from the starts off a saddle;
+4. ``"SLSQP"``, the last resort with the two below: an SLSQP descent with exact
+   gradients from the start, then the Newton polish from the active sets read off its end point;
+5. ``"feasibility restoration"``: SLSQP again from the least-violation configuration
    (:func:`~serpentail.statics.feasibility.least_violation`) and the polish; not
    applicable when the start already meets the commands (3. ran from it), failed when
    no configuration within the joint limits does;
-5. ``"augmented Lagrangian"``: a bound-constrained augmented-Lagrangian search from the
+6. ``"augmented Lagrangian"``: a bound-constrained augmented-Lagrangian search from the
    start, and the polish.
 
-Phases 1 and 2 (:data:`NEWTON_PHASES`) are the fast path; 3 to 5
-(:data:`DESCENT_PHASES`) run only when they find nothing.  Every phase returns an
+Phases 1 and 2 (:data:`NEWTON_PHASES`) are the fast path; 3 to 6
+(:data:`DESCENT_PHASES`) run only when they find nothing: the continuation at once
+(:data:`FAST_PHASES` are 1 to 3), the scipy descents (:data:`LAST_RESORT_PHASES`) only
+after the feasibility check; :data:`ESCAPE_PHASES` (all but the continuation) are tried
+from the starts off a saddle.  Every phase returns an
 :class:`Outcome`: ``converged`` with a candidate that meets every complementarity
 condition, ``failed`` with a reason, or ``not_applicable``.  :func:`walk` runs phases
 until one converges; the stability test, the self-check and the saddle escapes around it
@@ -38,6 +45,7 @@ import numpy as np
 
 from ..design.tail import TailDesign
 from .active_set import Candidate, active_set_guesses, solve_active_set
+from .continuation import continuation
 from .descent import augmented_lagrangian, slsqp_descent
 from .equilibrium import Tolerances
 from .evaluation import evaluate
@@ -46,6 +54,9 @@ from .start import Start
 
 __all__ = [
     "DESCENT_PHASES",
+    "ESCAPE_PHASES",
+    "FAST_PHASES",
+    "LAST_RESORT_PHASES",
     "NEWTON_PHASES",
     "PHASES",
     "Kind",
@@ -163,6 +174,19 @@ def newton_from_start(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
     return Outcome.failed("no KKT point from the active sets read off the start")
 
 
+def continuation_from_slack_straight(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
+    """Phase ``"continuation"``: from the slack straight tail to the command.
+
+    The candidate's note names the snap-throughs on the way, if any (``"1
+    snap-through"``); the result's message then reads ``"converged (continuation, 1
+    snap-through)"``.
+    """
+    path = continuation(design, lcmd, tol)
+    if path.candidate is None:
+        return Outcome.failed(f"{path.reason} at {path.s:.3g} of the path", nit=path.steps)
+    return Outcome.converged(path.candidate)
+
+
 def slsqp_then_polish(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
     """Phase ``"SLSQP"``: SLSQP from the start, then the Newton polish."""
     q, nit, message = slsqp_descent(design, lcmd, start.q)
@@ -198,6 +222,7 @@ def augmented_lagrangian_then_polish(design, lcmd, start: Start, tol: Tolerances
 PHASES: tuple[Phase, ...] = (
     Phase("warm start", newton_from_warm_start, reported=False),
     Phase("Newton from the start", newton_from_start, reported=False),
+    Phase("continuation", continuation_from_slack_straight, reported=True),
     Phase("SLSQP", slsqp_then_polish, reported=True),
     Phase("feasibility restoration", restore_feasibility_then_polish, reported=True),
     Phase("augmented Lagrangian", augmented_lagrangian_then_polish, reported=True),
@@ -206,14 +231,19 @@ PHASES: tuple[Phase, ...] = (
 NEWTON_PHASES: tuple[Phase, ...] = PHASES[:2]
 #: The descents with their polish, for when the Newton phases find nothing.
 DESCENT_PHASES: tuple[Phase, ...] = PHASES[2:]
+#: What a cold solve tries before the feasibility check: Newton, then the continuation.
+FAST_PHASES: tuple[Phase, ...] = PHASES[:3]
+#: The last resort, after the feasibility check: the scipy descents and their polish.
+LAST_RESORT_PHASES: tuple[Phase, ...] = PHASES[3:]
+#: The phases tried from a start off a saddle (the continuation does not use the start).
+ESCAPE_PHASES: tuple[Phase, ...] = tuple(p for p in PHASES if p.name != "continuation")
 
 
 def _found(phase: Phase, outcome: Outcome, nit_before: int) -> Outcome:
     """Name the converged ``outcome`` of ``phase``; count ``nit_before`` iterations too."""
     c = outcome.candidate  # built field by field: dataclasses.replace costs ~8 us a solve
-    cand = Candidate(
-        c.q, c.active, c.stop_sign, nit_before + outcome.nit, f"converged ({phase.name})"
-    )
+    how = f"{phase.name}, {c.note}" if c.note else phase.name
+    cand = Candidate(c.q, c.active, c.stop_sign, nit_before + outcome.nit, f"converged ({how})")
     return Outcome.converged(cand)
 
 

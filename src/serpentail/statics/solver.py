@@ -11,13 +11,16 @@ finds it"):
    Newton method on the KKT equations with the exact Hessian (compiled), which adds and
    releases cables and stops until every complementarity condition holds: from the warm
    start's active set, else from the active sets read off the start (the load-carrying
-   near-taut cables first); a verified stable result is returned at once;
+   near-taut cables first); if they find nothing, the continuation from the slack
+   straight tail (:mod:`serpentail.statics.continuation`: warm Newton steps along
+   gravity and the reeling-in of the cables, snap-throughs taken and named in the
+   message); a verified stable result is returned at once;
 3. only if that fails: feasibility (:mod:`serpentail.statics.feasibility`: commands that no
    configuration within the joint limits can meet are reported with the cables
-   involved, their shortfall and the nearest feasible command), then the descent phases
-   (SLSQP with exact gradients, SLSQP from a least-violation start, an
-   augmented-Lagrangian search), each followed by the same Newton polish; the first
-   start reuses what the fast path's Newton phases found instead of running them again;
+   involved, their shortfall and the nearest feasible command), then, as the last
+   resort, the descent phases (SLSQP with exact gradients, SLSQP from a least-violation
+   start, an augmented-Lagrangian search), each followed by the same Newton polish; the
+   first start reuses what the fast path found instead of running it again;
 4. the stability test on the reduced Hessian; at a saddle, a step of
    :data:`SADDLE_STEP_RAD` both ways along the direction of negative curvature and all
    the phases again from each (this breaks mirror symmetry when it must), at most
@@ -48,17 +51,30 @@ from ..design.tail import TailDesign
 from ..errors import CommandError
 from ..kernels import blas_threads_for
 from ..model.cables import check_cable_lengths
-from .active_set import Candidate, active_set_guesses, build_equilibrium
+from .active_set import Candidate, active_set_guesses, build_equilibrium, solve_active_set
 from .equilibrium import Residuals, StaticEquilibrium, Tolerances
 from .feasibility import check_feasibility
-from .phases import DESCENT_PHASES, NEWTON_PHASES, PHASES, Kind, Outcome, Phase, walk
+from .phases import (
+    ESCAPE_PHASES,
+    FAST_PHASES,
+    LAST_RESORT_PHASES,
+    PHASES,
+    Kind,
+    Outcome,
+    Phase,
+    walk,
+)
 from .start import Start, start_from
+from .symmetry import canonical_configuration
 from .verdicts import classify, infeasible_result, require_success, singular_result
 
 __all__ = ["Tolerances", "Residuals", "StaticEquilibrium", "solve_statics", "require_success"]
 
 #: Size of the step off a saddle, along the negative-curvature direction [rad].
 SADDLE_STEP_RAD = 0.05
+#: Energies within this (relative, at least 1 J absolute scale) are a tie between mirror
+#: images, decided by the rule of :mod:`serpentail.statics.symmetry`.
+MIRROR_ENERGY_TOL_REL = 1e-9
 
 
 def solve_statics(
@@ -133,7 +149,10 @@ def solve_statics(
     if not isinstance(max_saddle_escapes, (int, np.integer)) or max_saddle_escapes < 0:
         raise CommandError(f"max_saddle_escapes = {max_saddle_escapes!r}: must be an integer >= 0")
     with blas_threads_for(design.n_joints):
-        return _solve_checked(design, lcmd, start, tol, require_stable, max_saddle_escapes)
+        result = _solve_checked(design, lcmd, start, tol, require_stable, max_saddle_escapes)
+        if initial is None and result.success:
+            result = _canonical_result(design, lcmd, result, tol)
+        return result
 
 
 def _solve_checked(design, lcmd, start: Start, tol, require_stable, max_saddle_escapes):
@@ -171,15 +190,16 @@ class _FastPath:
 
 
 def _fast_path(design, lcmd, start: Start, tol, require_stable) -> _FastPath:
-    """Run the common case in a few hundred microseconds.
+    """Run the common case in a few hundred microseconds, and the continuation if need be.
 
-    The Newton phases, and the self-check of the candidate they find.  The result is
-    kept only if it passes every check (and is stable if required).
+    The Newton phases, then the continuation (:data:`FAST_PHASES`), and the self-check
+    of the candidate they find.  The result is kept only if it passes every check (and
+    is stable if required).
     """
     try:
-        newton = walk(NEWTON_PHASES, design, lcmd, start, tol)
+        newton = walk(FAST_PHASES, design, lcmd, start, tol)
         if newton.kind is not Kind.CONVERGED:
-            return _FastPath(None, newton, DESCENT_PHASES)
+            return _FastPath(None, newton, LAST_RESORT_PHASES)
         cand = newton.candidate
         result, _ = build_equilibrium(design, lcmd, cand, tol, cand.nit, cand.note)
     except (np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError) as exc:
@@ -203,7 +223,7 @@ def _local_solve(design, lcmd, start: Start, tol, fast: _FastPath | None) -> tup
     starts off a saddle).
     """
     if fast is None:
-        outcome = walk(PHASES, design, lcmd, start, tol)
+        outcome = walk(ESCAPE_PHASES, design, lcmd, start, tol)
     elif fast.newton.kind is Kind.CONVERGED:
         outcome = fast.newton
     else:
@@ -242,8 +262,7 @@ def _escape_saddles(design, lcmd, start: Start, fast: _FastPath, tol, require_st
             break
         stable = [f for f in good if f[0].stable]
         if stable or not require_stable:
-            pool = stable or good
-            best = min((f[0] for f in pool), key=lambda r: r.energy_J)
+            best = _pick(design, lcmd, [f[0] for f in (stable or good)])
             break
         saddle, direction = min(good, key=lambda f: f[0].energy_J)
         best = saddle
@@ -252,6 +271,43 @@ def _escape_saddles(design, lcmd, start: Start, fast: _FastPath, tol, require_st
         step = SADDLE_STEP_RAD * direction / max(np.max(np.abs(direction)), 1e-300)
         starts = [(Start(saddle.q + step), None), (Start(saddle.q - step), None)]
     return best, total_nit, escapes
+
+
+def _pick(design, lcmd, pool: list[StaticEquilibrium]) -> StaticEquilibrium:
+    """Return the lowest-energy result of ``pool``; between mirror images, by the rule.
+
+    Results whose energies agree within :data:`MIRROR_ENERGY_TOL_REL` are ties (two
+    mirror images have the same energy but for round-off); among ties the one that is
+    its own canonical configuration (:func:`~serpentail.statics.symmetry.
+    canonical_configuration`: the first clearly non-zero odd angle positive) wins.
+    """
+    low = min(r.energy_J for r in pool)
+    tie = MIRROR_ENERGY_TOL_REL * max(abs(low), 1.0)
+    ties = [r for r in pool if r.energy_J <= low + tie]
+    canonical = [r for r in ties if not canonical_configuration(design, lcmd, r.q)[1]]
+    return min(canonical or ties, key=lambda r: r.energy_J)
+
+
+def _canonical_result(design, lcmd, result: StaticEquilibrium, tol) -> StaticEquilibrium:
+    """Return ``result``, or its mirror image if the rule picks that side (cold solves).
+
+    For a mirror-symmetric command the mirror image of an answer is an equally good
+    answer; which one a cold solve reaches can depend on round-off (a Newton step off
+    the mirror plane along a direction whose sign LAPACK chooses).  The mirror image is
+    solved again from its configuration (Newton converges at once) and self-checked; if
+    that fails for any reason, ``result`` is returned unchanged.
+    """
+    q_c, flipped = canonical_configuration(design, lcmd, result.q)
+    if not flipped:
+        return result
+    for active, stop_sign in active_set_guesses(design, lcmd, q_c):
+        cand = solve_active_set(design, lcmd, q_c, active, stop_sign, tol)
+        if cand is None:
+            continue
+        image, _ = build_equilibrium(design, lcmd, cand, tol, result.nit, result.message)
+        if image.success and image.stable == result.stable:
+            return image
+    return result
 
 
 def _nan_last(residuals: Residuals) -> float:

@@ -1,0 +1,286 @@
+"""Continuation from the slack straight tail to the command: the solver's globalisation.
+
+A cold solve whose Newton phases fail from the uniform-bend start (docs/model.md, "How
+the solver finds it") follows a path of problems instead, each solved by the warm
+active-set Newton method (:func:`serpentail.kernels.newton.active_set_kernel`) from the
+solution of the one before:
+
+* at ``s = 0`` the tail is straight, gravity is off and every cable is
+  :data:`SLACK_M` longer than both its straight length and its command: ``q = 0`` with
+  no cable taut and no joint on a stop is the exact (stable) equilibrium;
+* on the first half of the path gravity grows linearly to the design's value, the cables
+  held at those slack lengths (the tail sags, and may come to rest on stops or pull
+  cables taut);
+* on the second half the cables are reeled in linearly to their commanded lengths.
+
+That is the quasi-static history of a tail released under gravity with its cables paid
+out, then commanded by reeling them in: the equilibrium at its end is the one the
+physical tail reaches along that history (docs/model.md, "Which equilibrium a cold solve
+returns").  Every step is a warm Newton solve; the active-set loop inside it adds a
+cable that goes taut, releases one that goes slack, and holds or releases a joint at a
+stop, so the events are crossed (and located to within the step) without any special
+case.  Step-size control: a step that fails, or that moves a joint by more than
+:data:`MAX_STEP_RAD`, is halved; a step that converges in a few iterations is doubled.
+
+A fold (snap-through): when the branch ends, no step however short stays near it.  Once
+the step has shrunk below :data:`FOLD_STEP`, a step that converges far away (the warm
+Newton iteration descends the energy with its inertia correction, so it lands in the
+next stable well) is accepted as the jump beyond the fold and recorded as a
+:class:`SnapThrough` with where it happened on the path.
+
+:func:`continuation` is internal but stable API of the statics layer (the phases and
+the tests use it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..design.tail import TailDesign
+from ..kernels import kernel_params
+from ..kernels.continuation import continuation_step_kernel
+from ..kernels.newton import guess_active_set_kernel
+from ..model.cables import straight_cable_lengths
+from .active_set import ACTIVE_LENGTH_M, ACTIVE_LIMIT_RAD, Candidate
+from .equilibrium import Tolerances
+
+__all__ = [
+    "FOLD_STEP",
+    "MAX_STEP_RAD",
+    "MAX_STEPS",
+    "SLACK_M",
+    "ContinuationResult",
+    "SnapThrough",
+    "continuation",
+    "path_problem",
+]
+
+#: How much longer than its straight length and its command every cable starts [m].
+SLACK_M = 1e-3
+#: Largest joint move of one accepted continuation step on a branch [rad].
+MAX_STEP_RAD = 0.35
+#: Below this step (in path parameter) a far jump is taken as a snap-through.
+FOLD_STEP = 1.0 / 1024
+#: Smallest step before the continuation gives up.
+MIN_STEP = 1e-7
+#: Most steps (accepted or not) of one continuation.
+MAX_STEPS = 400
+#: First step, and largest step, in path parameter.
+FIRST_STEP, LARGEST_STEP = 0.25, 0.5
+#: A step this short that fails is retried from the active set read off the last point,
+#: then skipped over by up to :data:`SKIPS` steps of :data:`SKIP_STEP`.
+RETRY_STEP = 1.0 / 4096
+#: Skips over a degenerate event, and their length in path parameter.
+SKIPS, SKIP_STEP = 4, 1.0 / 64
+#: Newton iterations allowed in each solve of a step.
+STEP_NEWTON_ITERATIONS = 20
+#: Newton iterations allowed in a whole step (every active-set change included).
+STEP_TOTAL_ITERATIONS = 200
+#: A step that converges within this many Newton iterations doubles the next one.
+EASY_ITERATIONS = 8
+
+
+@dataclass(frozen=True)
+class SnapThrough:
+    """A jump beyond a fold of the equilibrium branch.
+
+    Attributes
+    ----------
+    s : float
+        Where on the path the jump landed (0 to 1; above 0.5 the cables are being
+        reeled in).
+    s_before : float
+        The last point of the branch before it (at most :data:`FOLD_STEP` earlier, or
+        ``SKIPS * SKIP_STEP`` after a skip over a degenerate event).
+    jump_rad : float
+        The largest joint move of the jump [rad].
+    q_before, q_after : ndarray (2N,)
+        The configurations before and after the jump [rad].
+    """
+
+    s: float
+    s_before: float
+    jump_rad: float
+    q_before: np.ndarray
+    q_after: np.ndarray
+
+
+@dataclass(frozen=True)
+class ContinuationResult:
+    """What :func:`continuation` found.
+
+    Attributes
+    ----------
+    candidate : Candidate or None
+        The equilibrium at the end of the path (``s = 1``: the command), with its active
+        set, not yet self-checked; None if the path was not followed to its end.
+    s : float
+        How far the path was followed (1.0 on success).
+    steps : int
+        Newton solves tried (accepted and rejected).
+    snap_throughs : tuple of SnapThrough
+        The folds jumped, in path order.
+    q : ndarray (2N,)
+        The last accepted configuration [rad].
+    reason : str
+        Why it stopped short (empty on success).
+    """
+
+    candidate: Candidate | None
+    s: float
+    steps: int
+    snap_throughs: tuple[SnapThrough, ...]
+    q: np.ndarray
+    reason: str = ""
+
+
+def path_problem(design: TailDesign, lcmd: np.ndarray, s: float) -> tuple[float, np.ndarray]:
+    """Return the gravity [m/s^2] and commanded lengths [m] at ``s`` on the path.
+
+    Parameters
+    ----------
+    design : TailDesign
+    lcmd : ndarray (C,)
+        The command at the end of the path [m].
+    s : float
+        Path parameter, 0 to 1.
+
+    Returns
+    -------
+    gravity_m_s2 : float
+    lengths_m : ndarray (C,)
+    """
+    slack = np.maximum(straight_cable_lengths(design), lcmd) + SLACK_M
+    return _problem_at(design.gravity_m_s2, slack, lcmd, s)
+
+
+def _problem_at(gravity, slack, lcmd, s):
+    """Gravity and lengths at ``s``: gravity on over the first half, then reeling in."""
+    g = gravity * min(1.0, 2.0 * s)
+    reel = max(0.0, 2.0 * s - 1.0)
+    lengths = lcmd.copy() if reel >= 1.0 else slack + reel * (lcmd - slack)
+    return g, lengths
+
+
+def continuation(
+    design: TailDesign, lcmd: np.ndarray, tol: Tolerances, max_steps: int = MAX_STEPS
+) -> ContinuationResult:
+    """Follow the path from the slack straight tail (``s = 0``) to the command (``s = 1``).
+
+    Parameters
+    ----------
+    design : TailDesign
+    lcmd : ndarray (C,)
+        Commanded cable lengths [m].
+    tol : Tolerances
+        The Newton iteration's thresholds.
+    max_steps : int
+        Newton solves allowed.
+
+    Returns
+    -------
+    ContinuationResult
+    """
+    params = kernel_params(design)
+    lcmd = np.ascontiguousarray(lcmd, dtype=float)
+    slack = np.maximum(straight_cable_lengths(design), lcmd) + SLACK_M
+    n_j, n_c = design.n_joints, design.n_cables
+    q = np.zeros(n_j)
+    active = np.zeros(n_c, dtype=np.bool_)
+    stops = np.zeros(n_j, dtype=np.int64)
+    max_changes = 4 * (n_c + n_j)
+    s, ds, nit, steps = 0.0, FIRST_STEP, 0, 0
+    snaps: list[SnapThrough] = []
+    while s < 1.0:
+        if steps >= max_steps or ds < MIN_STEP:
+            why = "too many steps" if steps >= max_steps else "the step became too small"
+            return ContinuationResult(None, s, steps, tuple(snaps), q, f"continuation: {why}")
+        s_next = min(1.0, s + ds)
+        g, lengths = _problem_at(design.gravity_m_s2, slack, lcmd, s_next)
+        q_new, act_new, stops_new, ok, it = continuation_step_kernel(
+            q.copy(),
+            active.copy(),
+            stops.copy(),
+            lengths,
+            params._replace(gravity_m_s2=g),
+            tol.equilibrium_Nm,
+            tol.length_m,
+            tol.multiplier,
+            tol.limit_rad,
+            max_changes,
+            STEP_NEWTON_ITERATIONS,
+            STEP_TOTAL_ITERATIONS,
+        )
+        steps += 1
+        nit += int(it)
+        if not ok and ds <= RETRY_STEP:
+            # a degenerate event (dependent constraints at the step): the active set read
+            # off the last point, then a skip over the event
+            q_new, act_new, stops_new, ok, it, s_next = _retry(
+                q, s, ds, design.gravity_m_s2, slack, lcmd, params, tol, max_changes
+            )
+            steps += 1 + SKIPS
+            nit += int(it)
+        jump = float(np.max(np.abs(q_new - q))) if n_j else 0.0
+        if ok and (jump <= MAX_STEP_RAD or ds <= FOLD_STEP):
+            if jump > MAX_STEP_RAD:
+                snaps.append(SnapThrough(s_next, s, jump, q.copy(), q_new.copy()))
+            q, active, stops, s = q_new, act_new, stops_new, s_next
+            if it <= EASY_ITERATIONS:
+                ds = min(2.0 * ds, LARGEST_STEP)
+        else:
+            ds *= 0.5
+    note = f"{len(snaps)} snap-through{'s' if len(snaps) != 1 else ''}" if snaps else ""
+    cand = Candidate(q, active, stops, nit, note)
+    return ContinuationResult(cand, 1.0, steps, tuple(snaps), q)
+
+
+def _solve_at(q, active, stops, s, gravity, slack, lcmd, params, tol, max_changes):
+    """One warm active-set Newton solve at ``s`` on the path."""
+    g, lengths = _problem_at(gravity, slack, lcmd, s)
+    return continuation_step_kernel(
+        q.copy(),
+        active.copy(),
+        stops.copy(),
+        lengths,
+        params._replace(gravity_m_s2=g),
+        tol.equilibrium_Nm,
+        tol.length_m,
+        tol.multiplier,
+        tol.limit_rad,
+        max_changes,
+        STEP_NEWTON_ITERATIONS,
+        STEP_TOTAL_ITERATIONS,
+    )
+
+
+def _retry(q, s, ds, gravity, slack, lcmd, params, tol, max_changes):
+    """Retry a failed short step: the guessed active set, then skips past the event.
+
+    Returns the kernel's result and the ``s`` it belongs to.
+    """
+    for prune in (True, False):
+        s_next = min(1.0, s + ds)
+        g, lengths = _problem_at(gravity, slack, lcmd, s_next)
+        active, stops = guess_active_set_kernel(
+            q, lengths, params._replace(gravity_m_s2=g), ACTIVE_LENGTH_M, ACTIVE_LIMIT_RAD, prune
+        )
+        res = _solve_at(q, active, stops, s_next, gravity, slack, lcmd, params, tol, max_changes)
+        if res[3]:
+            return (*res, s_next)
+    for k in range(1, SKIPS + 1):
+        s_next = min(1.0, s + k * SKIP_STEP)
+        active, stops = guess_active_set_kernel(
+            q,
+            _problem_at(gravity, slack, lcmd, s_next)[1],
+            params,
+            ACTIVE_LENGTH_M,
+            ACTIVE_LIMIT_RAD,
+            True,
+        )
+        res = _solve_at(q, active, stops, s_next, gravity, slack, lcmd, params, tol, max_changes)
+        if res[3]:
+            return (*res, s_next)
+    return (*res, s_next)
