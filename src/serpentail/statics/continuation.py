@@ -40,7 +40,9 @@ import numpy as np
 
 from ..design.tail import TailDesign
 from ..kernels import kernel_params
+from ..kernels.check import finish_kernel
 from ..kernels.continuation import continuation_step_kernel
+from ..kernels.energy import evaluate_kernel
 from ..kernels.newton import guess_active_set_kernel
 from ..model.cables import straight_cable_lengths
 from .active_set import ACTIVE_LENGTH_M, ACTIVE_LIMIT_RAD, Candidate
@@ -78,6 +80,10 @@ SKIPS, SKIP_STEP = 4, 1.0 / 64
 STEP_NEWTON_ITERATIONS = 20
 #: Newton iterations allowed in a whole step (every active-set change included).
 STEP_TOTAL_ITERATIONS = 200
+#: Newton iterations of each solve, and of the whole step, when jumping a fold.
+FOLD_NEWTON_ITERATIONS, FOLD_TOTAL_ITERATIONS = 60, 2000
+#: Step off a branch at a bifurcation, along its least-curvature direction [rad].
+BIFURCATION_STEP_RAD = 0.05
 #: A step that converges within this many Newton iterations doubles the next one.
 EASY_ITERATIONS = 8
 
@@ -119,7 +125,7 @@ class ContinuationResult:
     s : float
         How far the path was followed (1.0 on success).
     steps : int
-        Newton solves tried (accepted and rejected).
+        Steps tried, accepted and rejected (a retry of a short step counts as one).
     snap_throughs : tuple of SnapThrough
         The folds jumped, in path order.
     q : ndarray (2N,)
@@ -219,9 +225,9 @@ def continuation(
             # a degenerate event (dependent constraints at the step): the active set read
             # off the last point, then a skip over the event
             q_new, act_new, stops_new, ok, it, s_next = _retry(
-                q, s, ds, design.gravity_m_s2, slack, lcmd, params, tol, max_changes
+                q, active, stops, s, ds, design.gravity_m_s2, slack, lcmd, params, tol, max_changes
             )
-            steps += 1 + SKIPS
+            steps += 1
             nit += int(it)
         jump = float(np.max(np.abs(q_new - q))) if n_j else 0.0
         if ok and (jump <= MAX_STEP_RAD or ds <= FOLD_STEP):
@@ -237,8 +243,8 @@ def continuation(
     return ContinuationResult(cand, 1.0, steps, tuple(snaps), q)
 
 
-def _solve_at(q, active, stops, s, gravity, slack, lcmd, params, tol, max_changes):
-    """One warm active-set Newton solve at ``s`` on the path."""
+def _solve_at(q, active, stops, s, gravity, slack, lcmd, params, tol, max_changes, long=False):
+    """One warm active-set Newton solve at ``s`` on the path (``long``: the fold's caps)."""
     g, lengths = _problem_at(gravity, slack, lcmd, s)
     return continuation_step_kernel(
         q.copy(),
@@ -251,16 +257,69 @@ def _solve_at(q, active, stops, s, gravity, slack, lcmd, params, tol, max_change
         tol.multiplier,
         tol.limit_rad,
         max_changes,
-        STEP_NEWTON_ITERATIONS,
-        STEP_TOTAL_ITERATIONS,
+        FOLD_NEWTON_ITERATIONS if long else STEP_NEWTON_ITERATIONS,
+        FOLD_TOTAL_ITERATIONS if long else STEP_TOTAL_ITERATIONS,
     )
 
 
-def _retry(q, s, ds, gravity, slack, lcmd, params, tol, max_changes):
-    """Retry a failed short step: the guessed active set, then skips past the event.
+def _leave_bifurcation(q, active, stops, s, gravity, slack, lcmd, params, tol):
+    """Step off the branch along its least-curvature direction, both ways, and solve.
 
-    Returns the kernel's result and the ``s`` it belongs to.
+    Where a branch loses stability at a bifurcation (a long tail held in a mirror plane
+    buckling sideways under gravity), the Newton iteration cannot leave the plane by
+    itself: its steps keep the symmetry.  A step of :data:`BIFURCATION_STEP_RAD` along
+    the direction of least curvature, both ways, and a long solve from each; of the
+    stable ends the lower energy wins, and between mirror images (equal energies) the
+    one whose first clearly non-zero odd angle is positive (the rule of
+    :mod:`serpentail.statics.symmetry`, applied to the path's symmetric design).
+    Returns the kernel's result, or None.
     """
+    g, lengths = _problem_at(gravity, slack, lcmd, s)
+    p_s = params._replace(gravity_m_s2=g)
+    direction = finish_kernel(q, lengths, active, stops, p_s, tol.strong_multiplier).direction
+    big = float(np.max(np.abs(direction))) if direction.size else 0.0
+    if not np.isfinite(big) or big == 0.0:
+        return None
+    lim = params.joint_limit_rad
+    found = []
+    for sign in (1.0, -1.0):
+        q_try = np.clip(q + sign * BIFURCATION_STEP_RAD * direction / big, -lim, lim)
+        act, stp = guess_active_set_kernel(q_try, lengths, p_s, ACTIVE_LENGTH_M, 1e-7, True)
+        res = _solve_at(q_try, act, stp, s, gravity, slack, lcmd, params, tol, 4 * q.size, True)
+        if res[3]:
+            found.append((evaluate_kernel(res[0], p_s, 0).energy_J, sign, res))
+    if not found:
+        return None
+    low = min(e for e, _, _ in found)
+    ties = [f for f in found if f[0] <= low + 1e-9 * max(abs(low), 1.0)]
+    odd = [_first_odd_sign(f[2][0]) for f in ties]
+    pick = ties[int(np.argmax(odd))] if len(ties) > 1 else ties[0]
+    return pick[2]
+
+
+def _first_odd_sign(q) -> float:
+    """Sign of the first gamma angle above 1e-6 rad, base to tip (0 if none)."""
+    gamma = q[1::2]
+    big = np.flatnonzero(np.abs(gamma) > 1e-6)
+    return float(np.sign(gamma[big[0]])) if len(big) else 0.0
+
+
+def _retry(q, active, stops, s, ds, gravity, slack, lcmd, params, tol, max_changes):
+    """Retry a failed short step: a long solve, the guessed active set, skips.
+
+    First the same step with the caps of a jump (:data:`FOLD_NEWTON_ITERATIONS`,
+    :data:`FOLD_TOTAL_ITERATIONS`: beyond a fold the descent to the next well takes
+    more iterations than a step on the branch), then from the active set read off the
+    last point, then skips past a degenerate event.  Returns the kernel's result and
+    the ``s`` it belongs to.
+    """
+    s_next = min(1.0, s + ds)
+    res = _solve_at(q, active, stops, s_next, gravity, slack, lcmd, params, tol, max_changes, True)
+    if res[3]:
+        return (*res, s_next)
+    branch = _leave_bifurcation(q, active, stops, s_next, gravity, slack, lcmd, params, tol)
+    if branch is not None:
+        return (*branch, s_next)
     for prune in (True, False):
         s_next = min(1.0, s + ds)
         g, lengths = _problem_at(gravity, slack, lcmd, s_next)
