@@ -23,8 +23,11 @@ finds it"):
    first start reuses what the fast path found instead of running it again;
 4. the stability test on the reduced Hessian; at a saddle, a step of
    :data:`SADDLE_STEP_RAD` both ways along the direction of negative curvature and all
-   the phases again from each (this breaks mirror symmetry when it must), at most
-   ``max_saddle_escapes`` times.
+   the phases but the continuation again from each (this breaks mirror symmetry when
+   it must), at most ``max_saddle_escapes`` times; between two stable ends of equal
+   energy (mirror images) the rule of :mod:`serpentail.statics.symmetry` picks;
+5. a cold solve (no ``initial``) of a mirror-symmetric command returns the side that
+   rule picks (docs/model.md, "Which equilibrium a cold solve returns").
 
 Every result is checked against its own equilibrium (through the force recursion, the
 compiled counterpart of :mod:`serpentail.model.loads`, independent of the energy derivatives
