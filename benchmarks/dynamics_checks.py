@@ -8,6 +8,7 @@ Paper's tail, no joint damping, no friction.  Prints four tables (docs/dynamics.
    change of the total angular momentum at MuJoCo's own accelerations (central
    difference along the ODE, ``h = 1e-6 s``), against the largest joint torque.  Zero to
    round-off: every force of the model is internal, so a drift is integration error.
+   Also MuJoCo's potential energy (no gravity) against the springs' ``k (L - L0)^2 / 2``.
 2. **Angular momentum against the step.**  Free mount (3 kg, no gravity).  *Release*:
    from the statics of gamma_1 = gamma_2 = 10 deg every cable is let out by 60 mm at
    t = 0, the springs swing the tail back and no cable or stop engages (smooth motion).
@@ -58,6 +59,7 @@ def angular_momentum_rate(n_states=5, seed=1):
     xml = dynamics_mjcf(design, straight, options=options(), mount=stmj.FreeMount())
     model = mujoco.MjModel.from_xml_string(xml)
     model.opt.gravity[:] = 0.0
+    model.opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
     data = mujoco.MjData(model)
     idx, lay = tail_index(model, design), sensor_layout(design, True)
     rng = np.random.default_rng(seed)
@@ -89,7 +91,12 @@ def angular_momentum_rate(n_states=5, seed=1):
         mujoco.mj_integratePos(model, qp, v0, h)
         mujoco.mj_integratePos(model, qm, v0, -h)
         rate = (momentum(qp, v0 + h * a0) - momentum(qm, v0 - h * a0)) / (2 * h)
-        rows.append((int(data.nefc), float(np.max(np.abs(rate))), torque))
+        mujoco.mj_forward(model, data)
+        springs = np.flatnonzero(model.tendon_stiffness > 0)
+        stretch = data.ten_length[springs] - model.tendon_lengthspring[springs, 0]
+        elastic = 0.5 * np.sum(model.tendon_stiffness[springs] * stretch**2)
+        rel = abs(data.energy[0] - elastic) / elastic
+        rows.append((int(data.nefc), float(np.max(np.abs(rate))), torque, rel))
     return rows
 
 
@@ -114,9 +121,10 @@ def energy_split(traj):
 
 def main():
     print("1. dL/dt at random states (free mount, no gravity)")
-    print("active limits | max |dL/dt| N m | largest joint torque N m")
-    for nefc, rate, torque in angular_momentum_rate():
-        print(f"{nefc:13d} | {rate:15.1e} | {torque:.3f}")
+    print("active limits | max |dL/dt| N m | largest joint torque N m | "
+          "|mj_energyPos - springs' k (L - L0)^2 / 2| / springs'")  # fmt: skip
+    for nefc, rate, torque, rel in angular_momentum_rate():
+        print(f"{nefc:13d} | {rate:15.1e} | {torque:24.3f} | {rel:.1e}")
 
     print("\n2. angular momentum drift against the step (default 10 ms cables)")
     print("motion  | integrator | step ms | drift | order")

@@ -3,8 +3,10 @@
 The tail starts at rest in the exact static equilibrium; a slow ramp ends at the exact
 statics; the reported base force obeys Newton's second law for the tail's COM (from
 finite differences of the CSV); a free body in flight keeps the angular momentum and
-turns opposite to the tail; energy is not created while the commands are held; a fast
-swing loads the robot more than the statics say.  Skipped without MuJoCo.
+turns opposite to the tail (every force is internal; the drift converges at the
+integrator's order); with every cable slack the energy is conserved, and it is lost
+only while a cable limit or stop acts; a fast swing loads the robot more than the
+statics say.  Skipped without MuJoCo.
 """
 
 from __future__ import annotations
@@ -111,6 +113,7 @@ def test_every_force_on_a_free_tail_is_internal():
     xml = dynamics_mjcf(DESIGN, STRAIGHT, options=_undamped(), mount=stmj.FreeMount())
     model = mujoco.MjModel.from_xml_string(xml)
     model.opt.gravity[:] = 0.0
+    model.opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
     data = mujoco.MjData(model)
     idx, lay = tail_index(model, DESIGN), sensor_layout(DESIGN, True)
     rng = np.random.default_rng(7)
@@ -142,6 +145,14 @@ def test_every_force_on_a_free_tail_is_internal():
         mujoco.mj_integratePos(model, qm, v0, -h)
         rate = (momentum(qp, v0 + h * a0) - momentum(qm, v0 - h * a0)) / (2 * h)
         assert np.max(np.abs(rate)) < 1e-8 * torque  # measured below 1e-10
+        # mj_energyPos (no gravity here) is the springs' k (L - L0)^2 / 2: the energy
+        # checks below count the springs
+        mujoco.mj_forward(model, data)
+        springs = np.flatnonzero(model.tendon_stiffness > 0)
+        stretch = data.ten_length[springs] - model.tendon_lengthspring[springs, 0]
+        elastic = 0.5 * np.sum(model.tendon_stiffness[springs] * stretch**2)
+        assert len(springs) == 2 * DESIGN.n_joints and elastic > 0.1
+        assert abs(data.energy[0] - elastic) < 1e-9 * elastic
 
 
 def test_free_body_in_flight_keeps_angular_momentum_and_turns_against_the_tail():
