@@ -1,0 +1,349 @@
+"""``solve_inverse``: the cable commands that hold the tail, stable, at a target.
+
+The method (docs/inverse.md).  Every equilibrium satisfies ``grad V + J^T T + stops = 0``
+for its tensions ``T``, so the tensions parametrise the equilibria: for given ``T`` the
+configuration ``q(T)`` is a root of those equations (:func:`.sensitivity.forced_equilibrium`),
+with the exact derivative ``dq/dT`` of the implicit function theorem.  The inverse
+problem is then small and smooth in ``T`` (C unknowns):
+
+    min sum_c T_c^2   s.t.   h(q(T)) = p,   tension_min_N <= T <= tension_max_N
+
+solved by sequential quadratic programming: at each step ``h`` is linearised,
+``h + (dh/dq)(dq/dT) dT = p``, and the least tensions meeting it within the bounds are
+found exactly (:func:`.qp.least_tensions`); where no tensions within the bounds meet it,
+the least-squares step is taken instead, so an unreachable target ends at the nearest
+point this search finds.  A step is scaled to move no joint more than
+:data:`MAX_STEP_RAD`.
+
+The commands are then read off ``q``: a cable with positive tension is commanded to its
+path length ``L_c(q)``, a cable with zero tension to ``L_c(q) + SLACK_MARGIN_M``.  The
+answer is re-verified by :func:`serpentail.solve_statics` from ``q`` (certified, stable);
+if the verified equilibrium misses the target, Gauss-Newton steps on the commands with
+:func:`.sensitivity.command_sensitivity` correct it.  Then ``reached_cold`` is decided
+by a cold solve, and with ``prefer_cold`` a pre-tensioned member of the family is tried
+when the least-tension one is not reached cold.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..design.tail import TailDesign
+from ..errors import CommandError
+from ..model.cables import cable_lengths
+from ..statics.equilibrium import StaticEquilibrium, Tolerances
+from ..statics.evaluation import evaluate
+from ..statics.kkt import multipliers
+from ..statics.solver import solve_statics
+from .qp import least_tensions
+from .result import InverseResult
+from .sensitivity import command_sensitivity, forced_equilibrium, tension_sensitivity
+from .symmetric import canonical_solution
+from .targets import Target, make_target, target_jacobian
+from .verdict import point_errors, verdict
+
+__all__ = [
+    "solve_inverse",
+    "SLACK_MARGIN_M",
+    "REACHED_COLD_TOL_RAD",
+    "PRETENSION_N",
+    "DEFAULT_TOLERANCE_M",
+]
+
+#: A target is met when every point is this close [m] (0.01 mm).
+DEFAULT_TOLERANCE_M = 1e-5
+#: A slack cable is commanded this much longer than its path [m]: well above the
+#: statics' length tolerance (1e-10 m), small enough that the cable stays a real limit.
+SLACK_MARGIN_M = 1e-3
+#: A cold solve "reaches" the inverse's equilibrium when every joint angle agrees within
+#: this [rad] (0.06 mdeg); the solver's own convergence is ~1e-10 rad.
+REACHED_COLD_TOL_RAD = 1e-6
+#: With ``prefer_cold``, the pre-tension floor of the second member of the family tried [N].
+PRETENSION_N = 1.0
+#: Largest joint motion of one outer step [rad].
+MAX_STEP_RAD = 0.15
+#: Smallest fraction of the step toward fewer tensions tried before stopping.
+MIN_TANGENT_FRACTION = 1e-3
+#: Gauss-Newton steps that restore the target after a step toward fewer tensions.
+RESTORE_STEPS = 4
+#: Outer steps before giving up.
+MAX_OUTER_ITERATIONS = 60
+#: Tension change below which the outer iteration has converged [N].
+STEP_TOL_N = 1e-7
+#: The outer iteration aims at this fraction of ``tolerance_m``.
+INNER_TOL_FRACTION = 1e-3
+#: Gauss-Newton steps on the commands when the verified equilibrium misses the target.
+MAX_POLISH_STEPS = 4
+
+
+def solve_inverse(
+    design: TailDesign,
+    *,
+    tip_m=None,
+    tip_axis=None,
+    com_m=None,
+    base_moment_Nm=None,
+    segment_ends_m=None,
+    bend_deg=None,
+    initial=None,
+    tension_min_N: float = 0.0,
+    tension_max_N: float = float("inf"),
+    tolerance_m: float = DEFAULT_TOLERANCE_M,
+    prefer_cold: bool = True,
+    tolerances: Tolerances | None = None,
+) -> InverseResult:
+    """Cable commands that hold the tail in stable equilibrium at a target.
+
+    Give exactly one target.
+
+    Parameters
+    ----------
+    design : TailDesign
+    tip_m : array_like (3,), optional
+        Center of the last disk [m], base frame (z along the straight tail, x up).
+    tip_axis : array_like (3,), optional
+        With ``tip_m``: direction of the last disk's z axis (normalised here).
+    com_m : array_like (3,), optional
+        The tail's center of mass [m].
+    base_moment_Nm : array_like (3,), optional
+        Static moment of the tail's weight on the robot [N m], the same target as the COM
+        seen from the base: ``M = W (0, -com_z, com_y)``; ``M_x`` must be 0 and the COM
+        height ``com_x`` stays free (docs/inverse.md).
+    segment_ends_m : array_like (n_seg, 3), optional
+        Center of the end disk of every segment [m]; the least-squares best when they
+        cannot all be reached, each end's error reported.
+    bend_deg : (betas, gammas), optional
+        Per-segment angles [deg] of the paper's uniform-bend kinematic model: the segment
+        ends it predicts are the target (gravity compensation).
+    initial : InverseResult, StaticEquilibrium or array_like (2N,), optional
+        Warm start (a previous answer along a path, or joint angles [rad]).
+    tension_min_N, tension_max_N : float
+        Bounds on every cable's tension [N]; ``tension_min_N > 0`` keeps every cable taut.
+    tolerance_m : float
+        A target is met when every point is within this distance [m] (default 0.01 mm).
+    prefer_cold : bool
+        If the least-tension answer is not reached by a cold solve, also try a
+        pre-tensioned one (:data:`PRETENSION_N`) and keep it if a cold solve reaches it.
+    tolerances : Tolerances, optional
+        Of the verifying :func:`serpentail.solve_statics`.
+
+    Returns
+    -------
+    InverseResult
+        ``status`` is ``"ok"``, ``"unreachable"`` (with the nearest point found and what
+        binds) or ``"not_converged"``; failures are returned, never raised.
+
+    Raises
+    ------
+    CommandError
+        For malformed input only: no target or two, a wrong shape, a non-numeric or
+        non-finite value, bad tension bounds or tolerance.
+
+    Examples
+    --------
+    >>> import serpentail as st
+    >>> d = st.TailDesign.paper()
+    >>> inv = st.solve_inverse(d, tip_m=[0.05, 0.0, 0.40])
+    >>> inv.status, inv.error_m < 1e-5, inv.equilibrium.stable
+    ('ok', True, True)
+    """
+    target = make_target(
+        design,
+        tip_m=tip_m,
+        tip_axis=tip_axis,
+        com_m=com_m,
+        base_moment_Nm=base_moment_Nm,
+        segment_ends_m=segment_ends_m,
+        bend_deg=bend_deg,
+    )
+    lo_n, hi_n = _check_bounds(tension_min_N, tension_max_N, tolerance_m)
+    q0, t0, sign0 = _start(design, target, initial, lo_n, hi_n)
+    tol = tolerances or Tolerances()
+    first = _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m, tol)
+    if first.reached_cold or not prefer_cold or first.status != "ok":
+        return first
+    floor = max(lo_n, PRETENSION_N)
+    if floor >= hi_n or floor == lo_n:
+        return first
+    q1, t1 = first.equilibrium.q, np.maximum(first.equilibrium.tensions_N, floor)
+    second = _solve_family_member(
+        design, target, q1, t1, first.equilibrium.stop_sign, floor, hi_n, tolerance_m, tol
+    )
+    if second.status == "ok" and second.reached_cold:
+        return _with_bounds(second, lo_n)
+    return first
+
+
+def _with_bounds(result: InverseResult, lo_n: float) -> InverseResult:
+    import dataclasses
+
+    return dataclasses.replace(result, tension_min_N=lo_n)
+
+
+def _check_bounds(tmin, tmax, tolerance_m) -> tuple[float, float]:
+    for name, v in (("tension_min_N", tmin), ("tension_max_N", tmax), ("tolerance_m", tolerance_m)):
+        try:
+            float(v)
+        except (TypeError, ValueError):
+            raise CommandError(f"{name} = {v!r}: must be a number") from None
+    tmin, tmax = float(tmin), float(tmax)
+    if not (np.isfinite(tmin) and tmin >= 0):
+        raise CommandError(f"tension_min_N = {tmin:g} N: must be finite and >= 0")
+    if not tmax > tmin:
+        raise CommandError(
+            f"tension_max_N = {tmax:g} N: must be larger than tension_min_N = {tmin:g} N"
+        )
+    if not (np.isfinite(tolerance_m) and tolerance_m > 0):
+        raise CommandError(f"tolerance_m = {tolerance_m!r} m: must be finite and > 0")
+    return tmin, tmax
+
+
+def _start(design, target: Target, initial, lo_n, hi_n):
+    """Joint angles, tensions and stops to start from."""
+    n, c = design.n_joints, design.n_cables
+    sign = np.zeros(n, dtype=np.int64)
+    if isinstance(initial, InverseResult):
+        initial = initial.equilibrium
+    if isinstance(initial, StaticEquilibrium):
+        if initial.q.shape != (n,):
+            raise CommandError(f"initial: an equilibrium of {initial.q.size // 2} subsegments, "
+                               f"this design has {n // 2}")
+        t = np.clip(initial.tensions_N, lo_n, hi_n)
+        return initial.q.copy(), t, initial.stop_sign.astype(np.int64)
+    if initial is not None:
+        try:
+            q = np.asarray(initial, dtype=float)
+        except (TypeError, ValueError):
+            raise CommandError(f"initial = {initial!r}: must be joint angles [rad]") from None
+        if q.shape != (n,) or not np.all(np.isfinite(q)):
+            raise CommandError(
+                f"initial: need {n} finite joint angles [rad], got shape {q.shape}"
+            )
+    elif target.kind == "bend":
+        from ..model.kinematic_model import uniform_bend_rad
+
+        b, g = np.split(np.radians(np.asarray(target.given, dtype=float)), 2)
+        q = uniform_bend_rad(design, b, g)
+    else:
+        q = np.zeros(n)
+    q = np.clip(q, -design.joint_limit_rad, design.joint_limit_rad)
+    ev = evaluate(design, q, 1)
+    t, _ = multipliers(ev.grad, ev.jac)  # tensions that best hold q: T >= 0
+    return q, np.clip(t, lo_n, hi_n) if np.all(np.isfinite(t)) else np.full(c, lo_n), sign
+
+
+def _linearised(design, target, forced):
+    """Target residual ``r`` (m,) and its derivative in the tensions ``a`` (m, C)."""
+    h, jh = target_jacobian(design, target, forced.q)
+    return target.value - h, jh @ tension_sensitivity(forced)
+
+
+def _move(design, forced, t, d, dq_dt=None):
+    """Step the tensions by ``d``, scaled to move no joint more than MAX_STEP_RAD."""
+    if dq_dt is None:
+        dq_dt = tension_sensitivity(forced)
+    move = float(np.max(np.abs(dq_dt @ d), initial=0.0))
+    scale = min(1.0, MAX_STEP_RAD / move) if move > 0 else 1.0
+    for _ in range(6):  # halve until the tail can be found at the new tensions
+        trial = forced_equilibrium(design, t + scale * d, forced.q, forced.stop_sign)
+        if trial.converged:
+            return trial, t + scale * d
+        scale *= 0.5
+    return None, t
+
+
+class _State:
+    """The outer iteration's current point: configuration, tensions, residual, counts."""
+
+    def __init__(self, design, target, forced, t):
+        self.forced, self.t = forced, t
+        self.r, self.a = _linearised(design, target, forced)
+        self.steps = 0
+
+
+def _restore(design, target, st: _State, lo, hi, aim_m, max_steps) -> tuple[_State, bool]:
+    """Gauss-Newton toward the target: the nearest tensions meeting the linearisation."""
+    for _ in range(max_steps):
+        if np.max(np.abs(st.r)) <= aim_m:
+            return st, True
+        y, _ = least_tensions(st.a, st.r, lo - st.t, hi - st.t)
+        if float(np.max(np.abs(y))) <= STEP_TOL_N * 1e-3:
+            return st, False  # stalled: the nearest point of an unreachable target
+        forced, t = _move(design, st.forced, st.t, y)
+        if forced is None:
+            return st, False
+        steps = st.steps + 1
+        st = _State(design, target, forced, t)
+        st.steps = steps
+    return st, bool(np.max(np.abs(st.r)) <= aim_m)
+
+
+def _outer(design, target: Target, q, t, sign, lo_n, hi_n, aim_m):
+    """Restore the target, then descend ``sum T^2`` along it (module docstring).
+
+    Returns ``(forced, tensions, steps, at_bound, grad)``: the last configuration, its
+    tensions, the steps taken, the bounds the last program held, and the gradient of
+    ``1/2 |r|^2`` in the tensions there (for the binding reason).
+    """
+    lo, hi = np.full(design.n_cables, lo_n), np.full(design.n_cables, hi_n)
+    st = _State(design, target, forced_equilibrium(design, t, q, sign), t)
+    st, ok = _restore(design, target, st, lo, hi, aim_m, MAX_OUTER_ITERATIONS)
+    at_bound = least_tensions(st.a, st.r + st.a @ st.t, lo, hi)[1]
+    if not ok:
+        return st.forced, st.t, st.steps, at_bound, -st.a.T @ st.r
+    alpha = 1.0
+    for _ in range(MAX_OUTER_ITERATIONS):
+        x, at_bound = least_tensions(st.a, st.r + st.a @ st.t, lo, hi)
+        d = x - st.t
+        if float(np.max(np.abs(d))) <= STEP_TOL_N:
+            break
+        forced, t = _move(design, st.forced, st.t, alpha * d)
+        trial, ok = (st, False) if forced is None else _restore(
+            design, target, _State(design, target, forced, t), lo, hi, aim_m, RESTORE_STEPS
+        )
+        if ok and trial.t @ trial.t < st.t @ st.t:
+            trial.steps += st.steps + 1
+            st, alpha = trial, min(1.0, 2.0 * alpha)
+        else:
+            alpha *= 0.25
+            if alpha < MIN_TANGENT_FRACTION:
+                break
+    return st.forced, st.t, st.steps, at_bound, -st.a.T @ st.r
+
+
+def _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m, tol):
+    """One member of the family: the least ``sum T^2`` within the bounds, verified."""
+    aim = tolerance_m * INNER_TOL_FRACTION
+    forced, t, it, at_bound, grad = _outer(design, target, q0, t0, sign0, lo_n, hi_n, aim)
+    q, t = canonical_solution(design, target, forced.q, t)
+    planned = float(np.max(point_errors(design, target, q)))
+    slack = (t <= 0.0) if lo_n == 0.0 else np.zeros(design.n_cables, dtype=bool)
+    lengths = cable_lengths(design, q)
+    cmd = lengths + np.where(slack, SLACK_MARGIN_M, 0.0)
+    eq = solve_statics(design, cmd, initial=q, tolerances=tol)
+    if planned <= tolerance_m:
+        eq, cmd = _polish(design, target, eq, cmd, tolerance_m, tol)
+    cold = solve_statics(design, cmd, tolerances=tol)
+    reached_cold = bool(
+        cold.success and np.max(np.abs(cold.q - eq.q)) <= REACHED_COLD_TOL_RAD
+    )
+    return verdict(design, target, eq, cmd, planned, at_bound, grad, lo_n, hi_n, tolerance_m,
+                   reached_cold, it)
+
+
+def _polish(design, target, eq, cmd, tolerance_m, tol):
+    """Gauss-Newton on the taut cables' commands while the verified point misses the target."""
+    for _ in range(MAX_POLISH_STEPS):
+        if not eq.success:
+            return eq, cmd
+        h, jh = target_jacobian(design, target, eq.q)
+        r = target.value - h
+        if np.max(np.abs(r)) <= tolerance_m * INNER_TOL_FRACTION:
+            return eq, cmd
+        sens = jh @ command_sensitivity(design, eq)
+        step = np.linalg.lstsq(sens, r, rcond=None)[0]
+        new = solve_statics(design, cmd + step, initial=eq, tolerances=tol)
+        if not new.success:
+            return eq, cmd
+        eq, cmd = new, cmd + step
+    return eq, cmd
