@@ -22,6 +22,11 @@ PUBLIC_NAMES = [
     "sweep", "uniform_bend", "uniform_bend_rad",
 ]  # fmt: skip
 
+#: Names added since, each with the feature that brought it.
+ADDED_NAMES = [
+    "InversePathResult", "InverseResult", "solve_inverse", "solve_inverse_path",  # inverse
+]  # fmt: skip
+
 
 def _run(code: str) -> str:
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
@@ -31,13 +36,13 @@ def _run(code: str) -> str:
 
 def test_the_same_39_names():
     assert len(PUBLIC_NAMES) == 39
-    assert sorted(st.__all__) == sorted(PUBLIC_NAMES)
+    assert sorted(st.__all__) == sorted(PUBLIC_NAMES + ADDED_NAMES)
 
 
 def test_every_name_resolves_and_is_listed_by_dir():
-    for name in PUBLIC_NAMES:
+    for name in PUBLIC_NAMES + ADDED_NAMES:
         assert getattr(st, name) is not None
-    assert set(PUBLIC_NAMES) <= set(dir(st))
+    assert set(PUBLIC_NAMES + ADDED_NAMES) <= set(dir(st))
 
 
 def test_star_import_gives_every_name():

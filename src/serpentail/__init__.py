@@ -66,6 +66,10 @@ _SOURCES = {
     "Study": "studies",
     "paper_study": "studies",
     "run_study": "studies",
+    "InversePathResult": "inverse",
+    "InverseResult": "inverse",
+    "solve_inverse": "inverse",
+    "solve_inverse_path": "inverse",
 }
 
 __all__ = sorted(_SOURCES)

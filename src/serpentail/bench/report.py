@@ -2,7 +2,7 @@
 
 :func:`format_report` joins, in order: :func:`format_header` (the cases and the first
 call), :func:`format_methods` (the method table and its notes), :func:`format_startup`,
-:func:`format_scaling`, :func:`format_long_sweep`, :func:`format_agreement`,
+:func:`format_scaling`, :func:`format_long_sweep`, :func:`format_inverse`, :func:`format_agreement`,
 :func:`format_failures` and
 :func:`format_machine`; each takes the report of
 :func:`serpentail.bench.run.run_benchmark` and returns a list of lines.
@@ -28,6 +28,7 @@ __all__ = [
     "format_methods",
     "format_startup",
     "format_scaling",
+    "format_inverse",
     "format_long_sweep",
     "format_agreement",
     "format_failures",
@@ -289,6 +290,58 @@ def format_long_sweep(report: dict) -> list[str]:
     return out + [""]
 
 
+def format_inverse(report: dict) -> list[str]:
+    """Format the inverse section: cold tip and COM solves, and a path of 1 mm steps.
+
+    Parameters
+    ----------
+    report : dict
+        A report of :func:`~serpentail.bench.run.run_benchmark` (no lines without its
+        ``inverse`` section).
+
+    Returns
+    -------
+    list of str
+    """
+    inv = report.get("inverse")
+    if not inv:
+        return []
+    rows = [
+        [
+            f"cold {kind}",
+            str(c["cases"]),
+            f"{c['median_ms']:.2f}",
+            f"{c['p90_ms']:.2f}",
+            f"{c['solved']}",
+            f"{c['reached_cold']}",
+            "<= 2 ms median",
+        ]
+        for kind, c in inv["cold"].items()
+    ]
+    p = inv["path"]
+    rows.append(
+        [
+            f"path, 1 mm steps ({p['solves_per_s']:.0f} solves/s)",
+            str(p["steps"]),
+            f"{p['seconds'] / p['steps'] * 1e3:.2f}",
+            "",
+            f"{p['solved']}",
+            f"{p['jumps']} jumps",
+            ">= 1000 solves/s",
+        ]
+    )
+    headers = ["inverse solve", "targets", "median ms", "p90 ms", "ok", "reached cold", "target"]
+    out = ["## Inverse statics", "", markdown_table(headers, rows, right={1, 2, 3, 4}), ""]
+    out.append(
+        bullet(
+            "solve_inverse on the paper's tail, targets read off forward solves of "
+            "seeded uniform-bend commands; each answer verified by solve_statics "
+            "and re-solved cold for reached_cold"
+        )
+    )
+    return out + [""]
+
+
 def _scaling_table(sc: dict) -> str:
     commands = sc.get("commands", list(SCALING_COMMANDS))
     has_bl = any(r["slsqp_fd_ms"] is not None for r in sc["sizes"])
@@ -536,7 +589,7 @@ def format_report(report: dict) -> str:
         Plain text / markdown, the sections in the order of this module's docstring.
     """
     out = format_header(report) + format_methods(report) + format_startup(report)
-    out += format_scaling(report) + format_long_sweep(report)
+    out += format_scaling(report) + format_long_sweep(report) + format_inverse(report)
     out += format_agreement(report) + format_failures(report)
     out += format_machine(report)
     return "\n".join(out)

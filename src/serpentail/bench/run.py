@@ -45,6 +45,7 @@ from .cases import (
     section5_cases,
     study_cases,
 )
+from .inverse import INVERSE_CASES, time_inverse
 from .long_sweep import LONG_SWEEP_STEPS, time_long_sweep
 from .machine import load_average, machine_info
 from .methods import (
@@ -96,6 +97,9 @@ class BenchConfig:
     long_sweep_steps : int
         Steps of the long sweep solved and written to CSV end to end (0: not run;
         :mod:`~serpentail.bench.long_sweep`).
+    inverse_cases : int
+        Cold inverse targets per kind (tip, COM); 0: the inverse section is not run
+        (:mod:`~serpentail.bench.inverse`).
     raise_errors : bool
         Let an exception of a method propagate (``--debug``) instead of counting it as
         that case's failure.
@@ -117,6 +121,7 @@ class BenchConfig:
     startup_runs: int = 5
     long_sweep_steps: int = LONG_SWEEP_STEPS
     raise_errors: bool = False
+    inverse_cases: int = INVERSE_CASES
 
     def __post_init__(self) -> None:
         """Check the counts, the scaling sizes and the sweep."""
@@ -160,6 +165,7 @@ class BenchConfig:
             time_budget_s=2.0,
             startup_runs=2,
             long_sweep_steps=2000,
+            inverse_cases=3,
         )
         return replace(base, **changes)
 
@@ -506,6 +512,9 @@ def run_benchmark(
     with scaling_context or contextlib.nullcontext():
         report["scaling"], scaling_agree = run_scaling(config, log)
 
+    if config.inverse_cases:
+        log(f"bench: inverse statics, {config.inverse_cases} cold targets per kind ...")
+        report["inverse"] = time_inverse(config.inverse_cases, 20 if config.quick else 200)
     if config.long_sweep_steps:
         log(f"bench: long sweep, {config.long_sweep_steps} steps to CSV ...")
         report["long_sweep"] = time_long_sweep(config.long_sweep_steps, log)

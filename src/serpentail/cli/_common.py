@@ -28,6 +28,7 @@ __all__ = [
     "EXIT_NO_EQUILIBRIUM",
     "EXIT_OK",
     "EXIT_SINGULAR",
+    "EXIT_UNREACHABLE",
     "EXIT_UNSTABLE",
     "FIRST_RUN_NOTE",
     "METHODS",
@@ -43,6 +44,8 @@ __all__ = [
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_NO_EQUILIBRIUM, EXIT_UNSTABLE = 0, 1, 2, 3, 4
 EXIT_INFEASIBLE, EXIT_SINGULAR, EXIT_INTERRUPTED = 5, 6, 130
+#: ``serpentail inverse``: the target cannot be held (the nearest point is still printed).
+EXIT_UNREACHABLE = 7
 
 #: Exit code of every error kind (``SerpentailError.kind``, plus ``usage`` and ``internal``).
 EXIT_CODES: dict[str, int] = {
@@ -54,6 +57,7 @@ EXIT_CODES: dict[str, int] = {
     "not_converged": EXIT_NO_EQUILIBRIUM,
     "unstable": EXIT_UNSTABLE,
     "singular": EXIT_SINGULAR,
+    "unreachable": EXIT_UNREACHABLE,
     "internal": EXIT_INTERNAL,
     "interrupted": EXIT_INTERRUPTED,
 }

@@ -28,7 +28,7 @@ from collections.abc import Sequence
 
 from .._version import __version__
 from ..errors import SerpentailError, SolverError
-from . import bench, design, export_mjcf, reproduce, solve, sweep
+from . import bench, design, export_mjcf, inverse, reproduce, solve, sweep
 from ._common import (
     EXIT_CODES,
     EXIT_INPUT,
@@ -42,7 +42,15 @@ from ._common import (
 __all__ = ["EXIT_CODES", "FIRST_RUN_NOTE", "SUBCOMMANDS", "build_parser", "main"]
 
 #: The subcommand modules, in the order of ``serpentail --help``.
-SUBCOMMANDS: tuple[types.ModuleType, ...] = (solve, design, reproduce, sweep, export_mjcf, bench)
+SUBCOMMANDS: tuple[types.ModuleType, ...] = (
+    solve,
+    design,
+    reproduce,
+    sweep,
+    export_mjcf,
+    bench,
+    inverse,
+)
 
 
 class _InputError(Exception):

@@ -104,8 +104,9 @@ class InversePathResult:
                     row[f"target_{ax}{sfx}_mm"] = float(tv * 1e3)
                     row[f"achieved_{ax}{sfx}_mm"] = float(av * 1e3)
             row["error_mm"] = float(r.error_m * 1e3)
-            for name, lc, t in zip(d.cable_names, r.commanded_lengths_m,
-                                   r.equilibrium.tensions_N, strict=True):
+            for name, lc, t in zip(
+                d.cable_names, r.commanded_lengths_m, r.equilibrium.tensions_N, strict=True
+            ):
                 row[f"L_{name}_mm"] = float(lc * 1e3)
                 row[f"T_{name}_N"] = float(t)
             for name, v in zip(d.joint_names, np.degrees(r.equilibrium.q), strict=True):
@@ -125,8 +126,12 @@ class InversePathResult:
 
     def to_json(self, path: str | os.PathLike | None = None) -> str:
         """JSON: the path's description and every step's full ``to_dict()``."""
-        head = {"kind": self.kind, "steps": len(self.results), "seconds": self.seconds,
-                "jumps": [int(k) for k in self.jumps]}
+        head = {
+            "kind": self.kind,
+            "steps": len(self.results),
+            "seconds": self.seconds,
+            "jumps": [int(k) for k in self.jumps],
+        }
         steps = ",\n    ".join(json.dumps(r.to_dict()) for r in self.results)
         text = json.dumps(head, indent=2)[: -len("\n}")]
         text += f',\n  "results": [\n    {steps}\n  ]\n}}\n'
@@ -194,8 +199,9 @@ def solve_inverse_path(
     results: list[InverseResult] = []
     previous = initial
     for k, step in enumerate(path):
-        res = solve_inverse(design, initial=previous, tolerance_m=tolerance_m,
-                            **{kind: step}, **kwargs)
+        res = solve_inverse(
+            design, initial=previous, tolerance_m=tolerance_m, **{kind: step}, **kwargs
+        )
         results.append(res)
         if res.equilibrium.success:
             previous = res

@@ -26,6 +26,8 @@ when the least-tension one is not reached cold.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..design.tail import TailDesign
@@ -33,7 +35,7 @@ from ..errors import CommandError
 from ..model.cables import cable_lengths
 from ..statics.equilibrium import StaticEquilibrium, Tolerances
 from ..statics.evaluation import evaluate
-from ..statics.kkt import multipliers
+from ..statics.kkt import constraint_normals, multipliers, reduced_hessian_margin
 from ..statics.solver import solve_statics
 from .qp import least_tensions
 from .result import InverseResult
@@ -60,12 +62,25 @@ SLACK_MARGIN_M = 1e-3
 REACHED_COLD_TOL_RAD = 1e-6
 #: With ``prefer_cold``, the pre-tension floor of the second member of the family tried [N].
 PRETENSION_N = 1.0
+#: A tension above this makes its cable a strong constraint in the stability test [N]
+#: (the statics' ``Tolerances.strong_multiplier``).
+STRONG_TENSION_N = 1e-8
+#: The reduced-Hessian margin a planned configuration must exceed [N m/rad^2]
+#: (the statics' ``Tolerances.stability``).
+STABILITY_MARGIN = 1e-9
+#: Restarts for unreachable targets shorten every cable by this much [m] (all taut).
+RESTART_PRETENSION_M = 2e-3
 #: Largest joint motion of one outer step [rad].
 MAX_STEP_RAD = 0.15
 #: Smallest fraction of the step toward fewer tensions tried before stopping.
 MIN_TANGENT_FRACTION = 1e-3
 #: Gauss-Newton steps that restore the target after a step toward fewer tensions.
 RESTORE_STEPS = 4
+#: Levenberg-Marquardt damping at the start, and its floor, relative to the largest
+#: squared row norm of ``d h / d T``; and the tries per step before giving up.
+LM_DAMPING_START = 1e-3
+LM_DAMPING_MIN = 1e-12
+LM_TRIES = 12
 #: Outer steps before giving up.
 MAX_OUTER_ITERATIONS = 60
 #: Tension change below which the outer iteration has converged [N].
@@ -160,6 +175,16 @@ def solve_inverse(
     q0, t0, sign0 = _start(design, target, initial, lo_n, hi_n)
     tol = tolerances or Tolerances()
     first = _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m, tol)
+    if first.status == "unreachable" and initial is None:
+        for q1, t1, s1 in _other_starts(design, target, lo_n, hi_n):
+            other = _solve_family_member(design, target, q1, t1, s1, lo_n, hi_n, tolerance_m, tol)
+            if other.status == "ok" or (
+                other.status == "unreachable"
+                and np.sum(other.point_errors_m**2) < np.sum(first.point_errors_m**2)
+            ):
+                first = other
+            if first.status == "ok":
+                break
     if first.reached_cold or not prefer_cold or first.status != "ok":
         return first
     floor = max(lo_n, PRETENSION_N)
@@ -206,8 +231,10 @@ def _start(design, target: Target, initial, lo_n, hi_n):
         initial = initial.equilibrium
     if isinstance(initial, StaticEquilibrium):
         if initial.q.shape != (n,):
-            raise CommandError(f"initial: an equilibrium of {initial.q.size // 2} subsegments, "
-                               f"this design has {n // 2}")
+            raise CommandError(
+                f"initial: an equilibrium of {initial.q.size // 2} subsegments, "
+                f"this design has {n // 2}"
+            )
         t = np.clip(initial.tensions_N, lo_n, hi_n)
         return initial.q.copy(), t, initial.stop_sign.astype(np.int64)
     if initial is not None:
@@ -216,20 +243,54 @@ def _start(design, target: Target, initial, lo_n, hi_n):
         except (TypeError, ValueError):
             raise CommandError(f"initial = {initial!r}: must be joint angles [rad]") from None
         if q.shape != (n,) or not np.all(np.isfinite(q)):
-            raise CommandError(
-                f"initial: need {n} finite joint angles [rad], got shape {q.shape}"
-            )
-    elif target.kind == "bend":
+            raise CommandError(f"initial: need {n} finite joint angles [rad], got shape {q.shape}")
+    else:
         from ..model.kinematic_model import uniform_bend_rad
 
-        b, g = np.split(np.radians(np.asarray(target.given, dtype=float)), 2)
-        q = uniform_bend_rad(design, b, g)
-    else:
+        if target.kind == "bend":
+            b, g = np.split(np.radians(np.asarray(target.given, dtype=float)), 2)
+            eq = solve_statics(design, cable_lengths(design, uniform_bend_rad(design, b, g)))
+        else:
+            eq = _straight_start(design)
+        if eq.success and eq.stable:
+            t = np.clip(eq.tensions_N, lo_n, hi_n)
+            return eq.q.copy(), t, eq.stop_sign.astype(np.int64)
         q = np.zeros(n)
     q = np.clip(q, -design.joint_limit_rad, design.joint_limit_rad)
     ev = evaluate(design, q, 1)
     t, _ = multipliers(ev.grad, ev.jac)  # tensions that best hold q: T >= 0
     return q, np.clip(t, lo_n, hi_n) if np.all(np.isfinite(t)) else np.full(c, lo_n), sign
+
+
+def _other_starts(design, target: Target, lo_n, hi_n):
+    """Further cold starts for a target the first search could not reach.
+
+    The equilibria of the straight and of the kinematic (uniform-bend) commands, plain
+    and shortened by :data:`RESTART_PRETENSION_M` (every cable taut): the distance to an
+    unreachable target has local minima, and the least of them is kept.
+    """
+    from ..model.cables import straight_cable_lengths
+    from ..model.kinematic_model import uniform_bend_rad
+
+    straight = straight_cable_lengths(design)
+    if target.kind == "bend":  # the first search started from the kinematic command
+        b, g = np.split(np.radians(np.asarray(target.given, dtype=float)), 2)
+        kinematic = cable_lengths(design, uniform_bend_rad(design, b, g))
+        out = [kinematic - RESTART_PRETENSION_M, straight, straight - RESTART_PRETENSION_M]
+    else:  # ... from the straight command
+        out = [straight - RESTART_PRETENSION_M]
+    for lc in out:
+        eq = solve_statics(design, lc)
+        if eq.success and eq.stable:
+            yield eq.q.copy(), np.clip(eq.tensions_N, lo_n, hi_n), eq.stop_sign.astype(np.int64)
+
+
+@lru_cache(maxsize=16)
+def _straight_start(design: TailDesign) -> StaticEquilibrium:
+    """Solve the straight-tail command: where a cold inverse solve starts."""
+    from ..model.cables import straight_cable_lengths
+
+    return solve_statics(design, straight_cable_lengths(design))
 
 
 def _linearised(design, target, forced):
@@ -253,28 +314,64 @@ def _move(design, forced, t, d, dq_dt=None):
 
 
 class _State:
-    """The outer iteration's current point: configuration, tensions, residual, counts."""
+    """The outer iteration's current point: configuration, tensions, residual, stability."""
 
     def __init__(self, design, target, forced, t):
         self.forced, self.t = forced, t
         self.r, self.a = _linearised(design, target, forced)
         self.steps = 0
+        self.stable = _stable_under_commands(forced, t)
+
+
+def _stable_under_commands(forced, t) -> bool:
+    """Apply the statics' reduced-Hessian test, with the tensioned cables commanded taut."""
+    strong = STRONG_TENSION_N
+    normals = constraint_normals(
+        forced.ev.jac, t > strong, np.where(forced.stop_reactions_Nm > strong, forced.stop_sign, 0)
+    )
+    margin, _ = reduced_hessian_margin(forced.hess, normals)
+    return bool(margin > STABILITY_MARGIN)
+
+
+def _damped_step(st: _State, lo, hi, lam: float) -> np.ndarray:
+    """Levenberg-Marquardt step: ``min |A y - r|^2 + lam |y|^2`` within the bounds.
+
+    Written as the program of :func:`.qp.least_tensions` in ``(sqrt(lam) y, e)`` with
+    ``A y + e = r``, so the bounds stay exact.
+    """
+    m, c = st.a.shape
+    root = np.sqrt(lam)
+    a_aug = np.hstack([st.a / root, np.eye(m)])
+    big = np.full(m, np.inf)
+    x, _ = least_tensions(
+        a_aug,
+        st.r,
+        np.concatenate([root * (lo - st.t), -big]),
+        np.concatenate([root * (hi - st.t), big]),
+    )
+    return x[:c] / root
 
 
 def _restore(design, target, st: _State, lo, hi, aim_m, max_steps) -> tuple[_State, bool]:
-    """Gauss-Newton toward the target: the nearest tensions meeting the linearisation."""
+    """Levenberg-Marquardt toward the target, through stable equilibria only."""
+    scale = float(np.max(np.sum(st.a**2, axis=1), initial=0.0))
+    lam = max(LM_DAMPING_START * scale, 1e-300)
     for _ in range(max_steps):
         if np.max(np.abs(st.r)) <= aim_m:
             return st, True
-        y, _ = least_tensions(st.a, st.r, lo - st.t, hi - st.t)
-        if float(np.max(np.abs(y))) <= STEP_TOL_N * 1e-3:
-            return st, False  # stalled: the nearest point of an unreachable target
-        forced, t = _move(design, st.forced, st.t, y)
-        if forced is None:
-            return st, False
-        steps = st.steps + 1
-        st = _State(design, target, forced, t)
-        st.steps = steps
+        size = float(st.r @ st.r)
+        for _ in range(LM_TRIES):
+            y = _damped_step(st, lo, hi, lam)
+            forced, t = _move(design, st.forced, st.t, y)
+            trial = None if forced is None else _State(design, target, forced, t)
+            if trial is not None and (trial.stable or not st.stable) and trial.r @ trial.r < size:
+                lam = max(lam / 3.0, LM_DAMPING_MIN * scale)
+                break
+            lam *= 4.0
+        else:
+            return st, False  # no stable step lowers the distance: the nearest point found
+        trial.steps = st.steps + 1
+        st = trial
     return st, bool(np.max(np.abs(st.r)) <= aim_m)
 
 
@@ -298,10 +395,14 @@ def _outer(design, target: Target, q, t, sign, lo_n, hi_n, aim_m):
         if float(np.max(np.abs(d))) <= STEP_TOL_N:
             break
         forced, t = _move(design, st.forced, st.t, alpha * d)
-        trial, ok = (st, False) if forced is None else _restore(
-            design, target, _State(design, target, forced, t), lo, hi, aim_m, RESTORE_STEPS
+        trial, ok = (
+            (st, False)
+            if forced is None
+            else _restore(
+                design, target, _State(design, target, forced, t), lo, hi, aim_m, RESTORE_STEPS
+            )
         )
-        if ok and trial.t @ trial.t < st.t @ st.t:
+        if ok and trial.stable and trial.t @ trial.t < st.t @ st.t:
             trial.steps += st.steps + 1
             st, alpha = trial, min(1.0, 2.0 * alpha)
         else:
@@ -324,11 +425,10 @@ def _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m,
     if planned <= tolerance_m:
         eq, cmd = _polish(design, target, eq, cmd, tolerance_m, tol)
     cold = solve_statics(design, cmd, tolerances=tol)
-    reached_cold = bool(
-        cold.success and np.max(np.abs(cold.q - eq.q)) <= REACHED_COLD_TOL_RAD
+    reached_cold = bool(cold.success and np.max(np.abs(cold.q - eq.q)) <= REACHED_COLD_TOL_RAD)
+    return verdict(
+        design, target, eq, cmd, planned, at_bound, grad, lo_n, hi_n, tolerance_m, reached_cold, it
     )
-    return verdict(design, target, eq, cmd, planned, at_bound, grad, lo_n, hi_n, tolerance_m,
-                   reached_cold, it)
 
 
 def _polish(design, target, eq, cmd, tolerance_m, tol):

@@ -38,7 +38,7 @@ SYMMETRIC_TARGET_TOL = 1e-12
 
 
 def mirror_target_value(target: Target, mirror: Mirror) -> np.ndarray:
-    """The values ``p`` of the mirrored target (same layout as ``target.value``)."""
+    """Return the values ``p`` of the mirrored target (same layout as ``target.value``)."""
     signs = POINT_SIGNS[mirror.name]
     if target.kind == "base_moment":  # (M_y, M_z) = W (-com_z, com_y)
         return target.value * np.array([signs[2], signs[1]])

@@ -82,9 +82,7 @@ def _points(name: str, value, shape: tuple[int, ...], unit: str) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise CommandError(
-            f"{name} = {value!r}: must be numbers [{unit}], shape {shape}"
-        ) from None
+        raise CommandError(f"{name} = {value!r}: must be numbers [{unit}], shape {shape}") from None
     if arr.shape != shape:
         raise CommandError(
             f"{name}: need shape {shape} [{unit}], got shape {arr.shape} ({arr.size} values)"
@@ -188,8 +186,9 @@ def kinematic_segment_ends(design: TailDesign, q: np.ndarray) -> np.ndarray:
 
 
 def _frames(design: TailDesign, q: np.ndarray):
-    fr = frames_kernel(np.ascontiguousarray(q, dtype=float), design.disk_to_joint_m,
-                       design.joint_to_disk_m)
+    fr = frames_kernel(
+        np.ascontiguousarray(q, dtype=float), design.disk_to_joint_m, design.joint_to_disk_m
+    )
     axes = np.empty((design.n_joints, 3))
     axes[0::2] = fr.joint2base[:, :, 1]  # beta_i about the joint-center y axis
     axes[1::2] = fr.joint2base[:, :, 0]  # gamma_i about its x axis

@@ -45,62 +45,94 @@ def _achieved(design: TailDesign, target: Target, eq: StaticEquilibrium):
 
 
 def binding_reasons(design, eq, at_bound, grad, lo_n) -> tuple[str, ...]:
-    """What holds an unreachable target back: stops, tension bounds, cables that would push."""
+    """Name what holds an unreachable target back: stops, tension bounds, pushing cables."""
     names = design.cable_names
     scale = max(float(np.max(np.abs(grad), initial=0.0)), 1e-300)
-    pushes = [n for n, b, g in zip(names, at_bound, grad, strict=True)
-              if b < 0 and g > BINDING_RTOL * scale]
-    capped = [n for n, b, g in zip(names, at_bound, grad, strict=True)
-              if b > 0 and g < -BINDING_RTOL * scale]
+    pushes = [
+        n
+        for n, b, g in zip(names, at_bound, grad, strict=True)
+        if b < 0 and g > BINDING_RTOL * scale
+    ]
+    capped = [
+        n
+        for n, b, g in zip(names, at_bound, grad, strict=True)
+        if b > 0 and g < -BINDING_RTOL * scale
+    ]
     out = []
     stops = [design.joint_names[m] for m in np.flatnonzero(eq.stop_sign)]
     if stops:
         out.append("joint stops: " + ", ".join(stops))
     if pushes:
-        out.append(("tension_min_N: " if lo_n > 0 else "cables that would have to push: ")
-                   + ", ".join(pushes))
+        out.append(
+            ("tension_min_N: " if lo_n > 0 else "cables that would have to push: ")
+            + ", ".join(pushes)
+        )
     if capped:
         out.append("tension_max_N: " + ", ".join(capped))
     return tuple(out)
 
 
-def verdict(design, target: Target, eq, cmd, planned_residual, at_bound, grad, lo_n, hi_n,
-            tolerance_m, reached_cold, iterations) -> InverseResult:
+def verdict(
+    design,
+    target: Target,
+    eq,
+    cmd,
+    planned_residual,
+    at_bound,
+    grad,
+    lo_n,
+    hi_n,
+    tolerance_m,
+    reached_cold,
+    iterations,
+) -> InverseResult:
     """Build the :class:`InverseResult` of a verified equilibrium (see ``InverseResult``)."""
     achieved, errs, axis_err = _achieved(design, target, eq)
     error = float(np.max(errs))
     met = error <= tolerance_m and (axis_err is None or axis_err <= AXIS_TOL_RAD)
     certified = bool(eq.success and eq.stable)
     binding: tuple[str, ...] = ()
-    what = {"tip": "tip", "com": "COM", "base_moment": "base moment",
-            "segment_ends": "segment ends", "bend": "segment ends"}[target.kind]
+    what = {
+        "tip": "tip",
+        "com": "COM",
+        "base_moment": "base moment",
+        "segment_ends": "segment ends",
+        "bend": "segment ends",
+    }[target.kind]
     taut = ", ".join(n for n, t in zip(design.cable_names, eq.taut, strict=True) if t) or "none"
     obj = float(np.sum(eq.tensions_N**2))
     if certified and met:
         status, hint = "ok", ""
-        message = (f"{what} within {error * 1e3:.3g} mm of the target, stable; taut cables: "
-                   f"{taut}; sum T^2 = {obj:.4g} N^2")
+        message = (
+            f"{what} within {error * 1e3:.3g} mm of the target, stable; taut cables: "
+            f"{taut}; sum T^2 = {obj:.4g} N^2"
+        )
     elif certified and planned_residual > tolerance_m:
         status = "unreachable"
         binding = binding_reasons(design, eq, at_bound, grad, lo_n)
         why = "; ".join(binding) if binding else "the reach of the tail's stable equilibria"
-        message = (f"target unreachable: the nearest {what} found is {error * 1e3:.4g} mm "
-                   f"away (binding: {why})")
+        message = (
+            f"target unreachable: the nearest {what} found is {error * 1e3:.4g} mm "
+            f"away (binding: {why})"
+        )
         hint = "move the target toward the returned achieved_m, or widen the tension bounds"
         if axis_err is not None and axis_err > AXIS_TOL_RAD:
             message += f"; tip axis off by {np.degrees(axis_err):.3g} deg"
     else:
         status = "not_converged"
-        message = (f"no verified stable equilibrium at the target: {eq.message}"
-                   if not certified else
-                   f"the verified equilibrium misses the target by {error * 1e3:.3g} mm")
+        message = (
+            f"no verified stable equilibrium at the target: {eq.message}"
+            if not certified
+            else f"the verified equilibrium misses the target by {error * 1e3:.3g} mm"
+        )
         hint = "start from a nearby answer (initial=) or move the target"
     return InverseResult(
         commanded_lengths_m=np.asarray(cmd, dtype=float).copy(),
         equilibrium=eq,
         target_kind=target.kind,
-        target_m=target.points_m[0].copy() if target.points_m.shape[0] == 1 and
-        target.kind != "segment_ends" and target.kind != "bend" else target.points_m.copy(),
+        target_m=target.points_m[0].copy()
+        if target.points_m.shape[0] == 1 and target.kind != "segment_ends" and target.kind != "bend"
+        else target.points_m.copy(),
         target_value=list(target.given),
         achieved_m=achieved,
         point_errors_m=errs,

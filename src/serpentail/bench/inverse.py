@@ -1,0 +1,83 @@
+"""The inverse section: cold inverse solves for tip and COM targets, and a path of 1 mm steps.
+
+Targets are read off forward solves of seeded random uniform-bend commands on the paper's
+tail (so every one is reachable); each is solved cold (no ``initial``) and timed.  The
+path walks the tip in 1 mm steps along a straight line, each step warm-started from the
+last (:func:`serpentail.solve_inverse_path`).  Targets of the issue: a cold solve
+<= 2 ms median, >= 1 000 path solves per second.  Nothing here asserts a time.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+__all__ = ["INVERSE_CASES", "PATH_STEPS", "time_inverse"]
+
+#: Cold targets per kind in a full run.
+INVERSE_CASES = 20
+#: Steps of the path in a full run (1 mm apart).
+PATH_STEPS = 200
+
+
+def _targets(design, n: int, rng) -> list:
+    from ..model.cables import cable_lengths
+    from ..model.kinematic_model import uniform_bend
+    from ..statics.solver import solve_statics
+
+    out = []
+    while len(out) < n:
+        q = uniform_bend(design, rng.uniform(-12, 12, 2), rng.uniform(-12, 12, 2))
+        eq = solve_statics(design, cable_lengths(design, q))
+        if eq.success and eq.stable:
+            out.append(eq)
+    return out
+
+
+def time_inverse(cases: int = INVERSE_CASES, path_steps: int = PATH_STEPS) -> dict:
+    """Time cold inverse solves (tip, COM) and a warm path of 1 mm tip steps.
+
+    Returns
+    -------
+    dict
+        ``cold``: per kind (``tip``, ``com``) ``median_ms``, ``p90_ms``, ``solved`` (status
+        ok), ``cases``, ``reached_cold``; ``path``: ``steps``, ``seconds``,
+        ``solves_per_s``, ``solved``, ``jumps``.
+    """
+    from ..design.tail import TailDesign
+    from ..inverse import solve_inverse, solve_inverse_path
+
+    design = TailDesign.paper()
+    rng = np.random.default_rng(13)
+    sources = _targets(design, cases, rng)
+    solve_inverse(design, tip_m=sources[0].tip_position_m)  # compile, fill the start cache
+    out: dict = {"cold": {}}
+    for kind, attr in (("tip", "tip_position_m"), ("com", "com_m")):
+        times, ok, cold = [], 0, 0
+        for eq in sources:
+            t0 = time.perf_counter()
+            inv = solve_inverse(design, **{f"{kind}_m": getattr(eq, attr)})
+            times.append(time.perf_counter() - t0)
+            ok += inv.success
+            cold += inv.reached_cold
+        out["cold"][kind] = {
+            "cases": len(sources),
+            "median_ms": float(np.median(times) * 1e3),
+            "p90_ms": float(np.percentile(times, 90) * 1e3),
+            "solved": int(ok),
+            "reached_cold": int(cold),
+        }
+    start = sources[0].tip_position_m
+    steps = start + np.outer(np.arange(path_steps) * 1e-3, [0.0, 1.0, 0.0])
+    t0 = time.perf_counter()
+    path = solve_inverse_path(design, tip_m=steps, progress=False)
+    seconds = time.perf_counter() - t0
+    out["path"] = {
+        "steps": int(path_steps),
+        "seconds": float(seconds),
+        "solves_per_s": float(path_steps / seconds),
+        "solved": int(np.sum(path.success)),
+        "jumps": int(len(path.jumps)),
+    }
+    return out
