@@ -148,6 +148,56 @@ def test_command_sensitivity_matches_finite_differences_of_solve_statics():
         np.testing.assert_allclose(sens[:, c], fd, rtol=1e-4, atol=1e-4 * np.max(np.abs(fd)) + 1e-9)
 
 
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"tip_m": [0, 0, 0.4], "tip_axis": [0, 0, 1]},
+        {"com_m": [0, 0, 0.2]},
+        {"base_moment_Nm": [0, 0.1, 0.1]},
+        {"segment_ends_m": np.zeros((2, 3))},
+    ],
+    ids=["tip+axis", "com", "base_moment", "segment_ends"],
+)
+def test_target_values_and_jacobians(kwargs):
+    from serpentail.inverse.targets import make_target, target_jacobian
+
+    d = st.TailDesign.paper()
+    q = np.random.default_rng(0).uniform(-0.3, 0.3, d.n_joints)
+    target = make_target(d, **kwargs)
+    h, jac = target_jacobian(d, target, q)
+    pose = st.forward_kinematics(d, q)
+    eq_like = {"tip": pose.tip_position_m, "ends": pose.disk_center_m[[2, 5]].reshape(-1)}
+    if "tip_m" in kwargs:
+        np.testing.assert_allclose(h, np.concatenate([eq_like["tip"], pose.tip_rotation[:, 2]]))
+    if "segment_ends_m" in kwargs:
+        np.testing.assert_allclose(h, eq_like["ends"])
+    eps = 1e-6
+    fd = np.stack(
+        [
+            (
+                target_jacobian(d, target, q + eps * e)[0]
+                - target_jacobian(d, target, q - eps * e)[0]
+            )
+            / (2 * eps)
+            for e in np.eye(d.n_joints)
+        ],
+        axis=1,
+    )
+    np.testing.assert_allclose(jac, fd, atol=1e-8 * max(1.0, np.max(np.abs(fd))))
+
+
+def test_com_and_base_moment_values_match_the_statics():
+    from serpentail.inverse.targets import make_target, target_values
+
+    d = st.TailDesign.paper()
+    eq = forward_case(d, np.random.default_rng(8))
+    np.testing.assert_allclose(
+        target_values(d, make_target(d, com_m=[0, 0, 0]), eq.q), eq.com_m, atol=1e-12
+    )
+    h = target_values(d, make_target(d, base_moment_Nm=[0, 0, 0]), eq.q)
+    np.testing.assert_allclose(h, eq.base_moment_Nm[1:], atol=1e-9)
+
+
 # --------------------------------------------------------------------------- reachability
 def test_far_target_is_unreachable_with_the_nearest_point_and_a_reason():
     d = st.TailDesign.paper()

@@ -11,6 +11,7 @@ added when it is crossed and released when its multiplier has the wrong sign.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 __all__ = ["least_tensions"]
 
@@ -37,31 +38,68 @@ def least_tensions(
     at_bound : ndarray (C,) of int
         -1 at ``lo``, +1 at ``hi``, 0 free.
     """
+    return _least_tensions_kernel(
+        np.ascontiguousarray(a, dtype=float),
+        np.ascontiguousarray(b, dtype=float),
+        np.ascontiguousarray(lo, dtype=float),
+        np.ascontiguousarray(hi, dtype=float),
+    )
+
+
+@njit(cache=True)
+def _columns(a, idx):
+    out = np.empty((a.shape[0], idx.shape[0]))
+    for k in range(idx.shape[0]):
+        out[:, k] = a[:, idx[k]]
+    return out
+
+
+@njit(cache=True)
+def _least_tensions_kernel(a, b, lo, hi):
     n = a.shape[1]
     fixed = np.zeros(n, dtype=np.int64)
-    x = np.clip(np.zeros(n), lo, hi)
-    scale = max(float(np.linalg.norm(b)), 1e-300)
+    x = np.minimum(np.maximum(np.zeros(n), lo), hi)
+    scale = max(np.sqrt(np.sum(b * b)), 1e-300)
     for _ in range(4 * n + 4):
-        free = fixed == 0
-        x = np.where(fixed < 0, lo, np.where(fixed > 0, hi, x))
-        rhs = b - a[:, ~free] @ x[~free]
-        if free.any():
-            x[free] = np.linalg.lstsq(a[:, free], rhs, rcond=None)[0]
-        over_lo, over_hi = free & (x < lo), free & (x > hi)
-        if over_lo.any() or over_hi.any():
-            fixed[over_lo], fixed[over_hi] = -1, 1
+        for i in range(n):
+            if fixed[i] < 0:
+                x[i] = lo[i]
+            elif fixed[i] > 0:
+                x[i] = hi[i]
+        free = np.flatnonzero(fixed == 0)
+        held = np.flatnonzero(fixed != 0)
+        rhs = b - _columns(a, held) @ x[held] if held.shape[0] else b.copy()
+        af = _columns(a, free)
+        if free.shape[0]:
+            sol = np.linalg.lstsq(af, rhs, -1.0)[0]
+            for k in range(free.shape[0]):
+                x[free[k]] = sol[k]
+        crossed = False
+        for k in range(free.shape[0]):
+            i = free[k]
+            if x[i] < lo[i]:
+                fixed[i], crossed = -1, True
+            elif x[i] > hi[i]:
+                fixed[i], crossed = 1, True
+        if crossed:
             continue
-        if not (~free).any():
+        if held.shape[0] == 0:
             break
         resid = a @ x - b
-        if np.linalg.norm(resid) <= CONSISTENT_RTOL * scale:  # min |x| s.t. A x = b
-            nu = np.linalg.lstsq(a[:, free].T, x[free], rcond=None)[0] if free.any() else 0
-            grad = x - a.T @ nu
+        if np.sqrt(np.sum(resid * resid)) <= CONSISTENT_RTOL * scale:  # min |x|, A x = b
+            if free.shape[0]:
+                nu = np.linalg.lstsq(np.ascontiguousarray(af.T), x[free], -1.0)[0]
+                grad = x - a.T @ nu
+            else:
+                grad = x.copy()
         else:  # min |A x - b|
             grad = a.T @ resid
-        release = ((fixed < 0) & (grad < 0)) | ((fixed > 0) & (grad > 0))
-        if not release.any():
+        worst, worst_size = -1, 0.0
+        for i in range(n):
+            if (fixed[i] < 0 and grad[i] < 0) or (fixed[i] > 0 and grad[i] > 0):
+                if abs(grad[i]) > worst_size:
+                    worst, worst_size = i, abs(grad[i])
+        if worst < 0:
             break
-        worst = np.flatnonzero(release)[np.argmax(np.abs(grad[release]))]
         fixed[worst] = 0
-    return np.clip(x, lo, hi), fixed
+    return np.minimum(np.maximum(x, lo), hi), fixed

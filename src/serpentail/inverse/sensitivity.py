@@ -24,8 +24,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..design.tail import TailDesign
+from ..kernels import kernel_params
 from ..statics.equilibrium import StaticEquilibrium
-from ..statics.evaluation import Evaluation, evaluate
+from ..statics.evaluation import evaluate
+from .forced_kernel import forced_newton_kernel
 
 __all__ = ["Forced", "forced_equilibrium", "tension_sensitivity", "command_sensitivity"]
 
@@ -53,10 +55,12 @@ class Forced:
     residual_Nm : float
         Largest joint moment residual on the free joints [N m].
     converged : bool
-    ev : Evaluation
-        Energy view at ``q`` (order 2).
     hess : ndarray (2N, 2N)
         Lagrangian Hessian at ``q`` for the tensions [N m/rad^2].
+    jac : ndarray (C, 2N)
+        Cable-length Jacobian at ``q`` [m/rad].
+    dq_dt : ndarray (2N, C)
+        ``dq/dT`` [rad/N] (:func:`tension_sensitivity`).
     """
 
     q: np.ndarray
@@ -64,8 +68,9 @@ class Forced:
     stop_reactions_Nm: np.ndarray
     residual_Nm: float
     converged: bool
-    ev: Evaluation
     hess: np.ndarray
+    jac: np.ndarray
+    dq_dt: np.ndarray
 
 
 def forced_equilibrium(
@@ -75,7 +80,8 @@ def forced_equilibrium(
 
     A joint that a step carries past its limit is put on the stop; a stop whose reaction
     would pull (negative) is released.  The root is any stationary point (a later check
-    decides stability under the cable commands).
+    decides stability under the cable commands).  Compiled:
+    :func:`serpentail.inverse.forced_kernel.forced_newton_kernel`.
 
     Parameters
     ----------
@@ -86,51 +92,36 @@ def forced_equilibrium(
     stop_sign0 : ndarray (2N,) of int, optional
         Stops active at the start.
     """
-    lim = design.joint_limit_rad
-    t = np.asarray(tensions_N, dtype=float)
-    q = np.clip(np.array(q0, dtype=float), -lim, lim)
-    sign = np.zeros(design.n_joints, dtype=np.int64) if stop_sign0 is None else np.array(stop_sign0)
-    q[sign != 0] = sign[sign != 0] * lim
-    res = np.inf
-    for _ in range(MAX_NEWTON_ITERATIONS + 1):
-        ev = evaluate(design, q, 2)
-        r = ev.grad + ev.jac.T @ t
-        hess = ev.lagrangian_hessian(t)
-        reaction = -sign * r  # mu = -sigma r at a stop
-        release = (sign != 0) & (reaction < -FORCED_RESIDUAL_NM)
-        sign[release] = 0
-        free = sign == 0
-        res = float(np.max(np.abs(r[free]), initial=0.0))
-        if res <= FORCED_RESIDUAL_NM and not release.any():
-            return Forced(q, sign, np.where(free, 0.0, reaction), res, True, ev, hess)
-        step = np.zeros_like(q)
-        try:
-            step[free] = -np.linalg.solve(hess[np.ix_(free, free)], r[free])
-        except np.linalg.LinAlgError:
-            step[free] = -np.linalg.lstsq(hess[np.ix_(free, free)], r[free], rcond=None)[0]
-        big = float(np.max(np.abs(step)))
-        if big > MAX_NEWTON_STEP_RAD:
-            step *= MAX_NEWTON_STEP_RAD / big
-        q = q + step
-        over = np.abs(q) > lim
-        sign[over] = np.sign(q[over]).astype(np.int64)
-        q[over] = np.sign(q[over]) * lim
-    free = sign == 0
-    return Forced(q, sign, np.where(free, 0.0, -sign * r), res, False, ev, hess)
+    sign = (
+        np.zeros(design.n_joints, dtype=np.int64)
+        if stop_sign0 is None
+        else np.asarray(stop_sign0, dtype=np.int64)
+    )
+    out = forced_newton_kernel(
+        np.ascontiguousarray(q0, dtype=float),
+        np.ascontiguousarray(tensions_N, dtype=float),
+        sign,
+        kernel_params(design),
+        float(design.joint_limit_rad),
+        FORCED_RESIDUAL_NM,
+        MAX_NEWTON_STEP_RAD,
+        MAX_NEWTON_ITERATIONS,
+    )
+    return Forced(
+        out.q,
+        out.stop_sign,
+        out.stop_reactions_Nm,
+        float(out.residual_Nm),
+        bool(out.converged),
+        out.hess,
+        out.jac,
+        out.dq_dt,
+    )
 
 
 def tension_sensitivity(forced: Forced) -> np.ndarray:
     """``dq/dT`` (2N, C) [rad/N] of the tail held by tensions (0 on the stopped joints)."""
-    free = forced.stop_sign == 0
-    jac = forced.ev.jac
-    out = np.zeros((jac.shape[1], jac.shape[0]))
-    h_ff = forced.hess[np.ix_(free, free)]
-    rhs = -jac[:, free].T
-    try:
-        out[free] = np.linalg.solve(h_ff, rhs)
-    except np.linalg.LinAlgError:
-        out[free] = np.linalg.lstsq(h_ff, rhs, rcond=None)[0]
-    return out
+    return forced.dq_dt
 
 
 def command_sensitivity(design: TailDesign, eq: StaticEquilibrium) -> np.ndarray:

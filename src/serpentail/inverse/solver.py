@@ -40,7 +40,7 @@ from ..statics.solver import solve_statics
 from .qp import least_tensions
 from .result import InverseResult
 from .sensitivity import command_sensitivity, forced_equilibrium, tension_sensitivity
-from .symmetric import canonical_solution
+from .symmetric import canonical_solution, symmetric_commands
 from .targets import Target, make_target, target_jacobian
 from .verdict import point_errors, verdict
 
@@ -80,11 +80,14 @@ RESTORE_STEPS = 4
 #: squared row norm of ``d h / d T``; and the tries per step before giving up.
 LM_DAMPING_START = 1e-3
 LM_DAMPING_MIN = 1e-12
-LM_TRIES = 12
+LM_TRIES = 8
+#: Restoration stops at a nearest point when a step lowers the squared distance by less
+#: than this fraction.
+LM_STALL_RTOL = 1e-4
 #: Outer steps before giving up.
 MAX_OUTER_ITERATIONS = 60
 #: Tension change below which the outer iteration has converged [N].
-STEP_TOL_N = 1e-7
+STEP_TOL_N = 1e-5
 #: The outer iteration aims at this fraction of ``tolerance_m``.
 INNER_TOL_FRACTION = 1e-3
 #: Gauss-Newton steps on the commands when the verified equilibrium misses the target.
@@ -327,7 +330,7 @@ def _stable_under_commands(forced, t) -> bool:
     """Apply the statics' reduced-Hessian test, with the tensioned cables commanded taut."""
     strong = STRONG_TENSION_N
     normals = constraint_normals(
-        forced.ev.jac, t > strong, np.where(forced.stop_reactions_Nm > strong, forced.stop_sign, 0)
+        forced.jac, t > strong, np.where(forced.stop_reactions_Nm > strong, forced.stop_sign, 0)
     )
     margin, _ = reduced_hessian_margin(forced.hess, normals)
     return bool(margin > STABILITY_MARGIN)
@@ -352,10 +355,12 @@ def _damped_step(st: _State, lo, hi, lam: float) -> np.ndarray:
     return x[:c] / root
 
 
-def _restore(design, target, st: _State, lo, hi, aim_m, max_steps) -> tuple[_State, bool]:
+def _restore(
+    design, target, st: _State, lo, hi, aim_m, max_steps, damping=None
+) -> tuple[_State, bool]:
     """Levenberg-Marquardt toward the target, through stable equilibria only."""
     scale = float(np.max(np.sum(st.a**2, axis=1), initial=0.0))
-    lam = max(LM_DAMPING_START * scale, 1e-300)
+    lam = max((LM_DAMPING_START if damping is None else damping) * scale, 1e-300)
     for _ in range(max_steps):
         if np.max(np.abs(st.r)) <= aim_m:
             return st, True
@@ -365,13 +370,16 @@ def _restore(design, target, st: _State, lo, hi, aim_m, max_steps) -> tuple[_Sta
             forced, t = _move(design, st.forced, st.t, y)
             trial = None if forced is None else _State(design, target, forced, t)
             if trial is not None and (trial.stable or not st.stable) and trial.r @ trial.r < size:
-                lam = max(lam / 3.0, LM_DAMPING_MIN * scale)
+                lam = max(lam / 10.0, LM_DAMPING_MIN * scale)
                 break
             lam *= 4.0
         else:
             return st, False  # no stable step lowers the distance: the nearest point found
         trial.steps = st.steps + 1
+        stalled = float(trial.r @ trial.r) > (1.0 - LM_STALL_RTOL) * size
         st = trial
+        if stalled and np.max(np.abs(st.r)) > aim_m:
+            return st, False  # the distance no longer falls: the nearest point found
     return st, bool(np.max(np.abs(st.r)) <= aim_m)
 
 
@@ -399,7 +407,14 @@ def _outer(design, target: Target, q, t, sign, lo_n, hi_n, aim_m):
             (st, False)
             if forced is None
             else _restore(
-                design, target, _State(design, target, forced, t), lo, hi, aim_m, RESTORE_STEPS
+                design,
+                target,
+                _State(design, target, forced, t),
+                lo,
+                hi,
+                aim_m,
+                RESTORE_STEPS,
+                1e-9,
             )
         )
         if ok and trial.stable and trial.t @ trial.t < st.t @ st.t:
@@ -420,7 +435,7 @@ def _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m,
     planned = float(np.max(point_errors(design, target, q)))
     slack = (t <= 0.0) if lo_n == 0.0 else np.zeros(design.n_cables, dtype=bool)
     lengths = cable_lengths(design, q)
-    cmd = lengths + np.where(slack, SLACK_MARGIN_M, 0.0)
+    cmd = symmetric_commands(design, target, q, lengths + np.where(slack, SLACK_MARGIN_M, 0.0))
     eq = solve_statics(design, cmd, initial=q, tolerances=tol)
     if planned <= tolerance_m:
         eq, cmd = _polish(design, target, eq, cmd, tolerance_m, tol)

@@ -25,7 +25,7 @@ from ..statics.symmetry import (
 )
 from .targets import Target
 
-__all__ = ["POINT_SIGNS", "mirror_target_value", "canonical_solution"]
+__all__ = ["POINT_SIGNS", "mirror_target_value", "canonical_solution", "symmetric_commands"]
 
 #: How each mirror acts on a point of the base frame (x, y, z).
 POINT_SIGNS = {
@@ -73,3 +73,22 @@ def canonical_solution(
         elif _side(mirror, q) < 0:
             q, t = image, mirror.permute_cables(t)
     return q, t
+
+
+def symmetric_commands(
+    design: TailDesign, target: Target, q: np.ndarray, lengths_m: np.ndarray
+) -> np.ndarray:
+    """Make the commands of a symmetric answer exactly symmetric (mirror cables equal).
+
+    For every mirror that leaves the target and ``q`` (2N,) unchanged, the commands
+    ``lengths_m`` (C,) [m] are replaced by the mean of themselves and their mirror image,
+    which is exact: ``(a + b) / 2 == (b + a) / 2``.
+    """
+    out = np.asarray(lengths_m, dtype=float)
+    for mirror in design_mirrors(design):
+        image_p = mirror_target_value(target, mirror)
+        if np.max(np.abs(image_p - target.value)) > SYMMETRIC_TARGET_TOL:
+            continue
+        if np.array_equal(mirror.apply(q), q):
+            out = 0.5 * (out + mirror.permute_cables(out))
+    return out

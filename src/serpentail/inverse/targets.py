@@ -35,6 +35,7 @@ from ..kernels.energy import frames_kernel
 from ..model.gravity import body_masses
 from ..model.kinematic_model import uniform_bend_rad
 from ..model.kinematics import forward_kinematics
+from .target_kernel import KIND_COM, KIND_ENDS, KIND_TIP, target_kernel
 
 __all__ = ["TARGET_KINDS", "Target", "make_target", "target_values", "target_jacobian"]
 
@@ -215,42 +216,21 @@ def target_jacobian(design: TailDesign, target: Target, q: np.ndarray):
 
 
 def _values_and_jacobian(design, target, q, jacobian):
-    fr, axes, origins = _frames(design, q)
     kind = target.kind
-    if kind == "tip":
-        p = fr.disk_center_m[-1]
-        rows = [p]
-        jac = [np.cross(axes, p - origins).T] if jacobian else []
-        if target.tip_axis is not None:
-            z = fr.disk2base[-1][:, 2]
-            rows.append(z)
-            if jacobian:
-                jac.append(np.cross(axes, z).T)
-    elif kind in ("com", "base_moment"):
-        m = body_masses(design)
-        total = float(m.sum())
-        bodies = _body_coms(design, fr)
-        com = m @ bodies / total
-        rows, jac = [com], []
-        if jacobian:
-            suffix = np.flip(np.cumsum(np.flip(m[:, None] * bodies, 0), axis=0), 0)
-            mass_suffix = np.flip(np.cumsum(np.flip(m)))
-            jac = [np.cross(axes, suffix - mass_suffix[:, None] * origins).T / total]
-        if kind == "base_moment":  # M_y = -W com_z, M_z = W com_y
-            weight = total * design.gravity_m_s2
-            sel = np.array([[0.0, 0.0, -weight], [0.0, weight, 0.0]])
-            rows = [sel @ com]
-            jac = [sel @ jac[0]] if jacobian else []
-    else:  # segment_ends, bend
-        ends = segment_end_disks(design)
-        rows, jac = [fr.disk_center_m[ends].reshape(-1)], []
-        if jacobian:
-            sub_of_joint = np.arange(design.n_joints) // 2
-            blocks = []
-            for k in ends:
-                block = np.cross(axes, fr.disk_center_m[k] - origins).T
-                block[:, sub_of_joint > k] = 0.0
-                blocks.append(block)
-            jac = [np.vstack(blocks)]
-    h = np.concatenate(rows)
-    return h, (np.vstack(jac) if jacobian else None)
+    code = {"tip": KIND_TIP, "com": KIND_COM, "base_moment": KIND_COM}.get(kind, KIND_ENDS)
+    arr = design.arrays
+    h, jac = target_kernel(
+        np.ascontiguousarray(q, dtype=float),
+        design.disk_to_joint_m,
+        design.joint_to_disk_m,
+        code,
+        target.tip_axis is not None,
+        body_masses(design),
+        arr.disk_com_offset_m,
+        segment_end_disks(design),
+    )
+    if kind == "base_moment":  # M_y = -W com_z, M_z = W com_y
+        weight = design.total_mass_kg * design.gravity_m_s2
+        sel = np.array([[0.0, 0.0, -weight], [0.0, weight, 0.0]])
+        h, jac = sel @ h, sel @ jac
+    return h, (jac if jacobian else None)
