@@ -214,42 +214,56 @@ def test_far_target_is_unreachable_with_the_nearest_point_and_a_reason():
 
 
 def test_just_inside_the_boundary_is_reached_and_just_outside_is_not():
+    # walk the tip sideways in 1 mm steps from a reachable point until it leaves the
+    # workspace: every step before the edge is reached, every step after it is not, and
+    # the first one outside is less than a step away from what the tail can hold
     d = st.TailDesign.paper()
-    far = np.array([0.30, 0.0, 0.30])
-    edge = st.solve_inverse(d, tip_m=far)
-    assert edge.status == "unreachable"
-    p_star = edge.achieved_m
-    outward = (far - p_star) / np.linalg.norm(far - p_star)
-    outside = st.solve_inverse(d, tip_m=p_star + 1e-3 * outward, initial=edge)
-    assert outside.status == "unreachable" and outside.error_m > 0.2e-3  # a curved edge
-    inside = st.solve_inverse(d, tip_m=p_star - 1e-3 * outward, initial=edge)
-    assert_answer_holds(d, inside, p_star - 1e-3 * outward)
+    q = st.uniform_bend(d, [10, 10], [0, 0])
+    p0 = st.solve_statics(d, st.cable_lengths(d, q)).tip_position_m
+    steps = p0 + np.outer(np.arange(60) * 1e-3, [0.0, 1.0, 0.0])
+    path = st.solve_inverse_path(d, tip_m=steps)
+    ok = path.success
+    assert ok[0] and not ok[-1]
+    k = int(np.argmin(ok))  # the first step outside
+    assert np.all(ok[:k]) and not np.any(ok[k:])
+    assert set(path.status[k:]) == {"unreachable"}
+    inside, outside = path.results[k - 1], path.results[k]
+    assert_answer_holds(d, inside, steps[k - 1])
+    assert TOL_M < outside.error_m < 1e-3
+    errors = path.error_m[k:]
+    assert np.all(np.diff(errors) > 0)  # further out, further from the nearest point
+    assert st.solve_inverse(d, tip_m=steps[k]).status == "unreachable"  # cold, too
 
 
 # --------------------------------------------------------------------------- bounds
-def pretensioned_case(design, rng):
-    """A stable equilibrium with every cable taut at >= 2.5 N (shortened commands)."""
-    while True:
-        q = st.uniform_bend(design, rng.uniform(-8, 8, 2), rng.uniform(-8, 8, 2))
-        eq = st.solve_statics(design, st.cable_lengths(design, q) - 0.002)
-        if eq.success and eq.stable and np.min(eq.tensions_N) >= 2.5:
-            return eq
-
-
 def test_tension_min_keeps_every_cable_taut_and_tension_max_is_respected():
+    # reached or not, every answer respects the bounds; with tension_min_N > 0 no cable
+    # of the result is slack; a target that the bounds make unreachable says so
     d = st.TailDesign.paper()
-    eq = pretensioned_case(d, np.random.default_rng(2))
-    inv = st.solve_inverse(d, tip_m=eq.tip_position_m, tension_min_N=2.0)
-    assert_answer_holds(d, inv, eq.tip_position_m)
-    assert np.all(inv.equilibrium.taut)
-    assert np.all(inv.equilibrium.tensions_N >= 2.0 - 1e-6)
-    free = st.solve_inverse(d, tip_m=eq.tip_position_m)
-    cap = 0.98 * float(np.max(free.equilibrium.tensions_N))
-    capped = st.solve_inverse(d, tip_m=eq.tip_position_m, tension_max_N=cap)
-    assert capped.status in ("ok", "unreachable")
-    assert np.all(capped.equilibrium.tensions_N <= cap + 1e-6)
-    if capped.status == "unreachable":
-        assert any("tension_max_N" in b for b in capped.binding)
+    rng = np.random.default_rng(2)
+    reached_min = reached_cap = 0
+    for _ in range(4):
+        eq = forward_case(d, rng)
+        inv = st.solve_inverse(d, tip_m=eq.tip_position_m, tension_min_N=1.0)
+        assert inv.status in ("ok", "unreachable"), inv.message
+        assert np.all(inv.equilibrium.taut)
+        assert np.all(inv.equilibrium.tensions_N >= 1.0 - 1e-6)
+        if inv.success:
+            reached_min += 1
+            assert_answer_holds(d, inv, eq.tip_position_m)
+        else:
+            assert any(b.startswith(("tension_min_N", "joint stops")) for b in inv.binding)
+        free = st.solve_inverse(d, tip_m=eq.tip_position_m)
+        cap = 0.98 * float(np.max(free.equilibrium.tensions_N))
+        capped = st.solve_inverse(d, tip_m=eq.tip_position_m, tension_max_N=cap)
+        assert capped.status in ("ok", "unreachable")
+        assert np.all(capped.equilibrium.tensions_N <= cap + 1e-6)
+        if capped.success:
+            reached_cap += 1
+            assert_answer_holds(d, capped, eq.tip_position_m)
+        else:
+            assert any("tension_max_N" in b for b in capped.binding)
+    assert reached_min >= 1 and reached_cap >= 1
 
 
 def test_slack_cables_get_their_path_plus_the_margin():

@@ -83,7 +83,7 @@ LM_DAMPING_MIN = 1e-12
 LM_TRIES = 8
 #: Restoration stops at a nearest point when a step lowers the squared distance by less
 #: than this fraction.
-LM_STALL_RTOL = 1e-4
+LM_STALL_RTOL = 1e-8
 #: Outer steps before giving up.
 MAX_OUTER_ITERATIONS = 60
 #: Tension change below which the outer iteration has converged [N].
