@@ -2,9 +2,9 @@
 
 Targets are read off forward solves of seeded random uniform-bend commands on the paper's
 tail (so every one is reachable); each is solved cold (no ``initial``) and timed.  The
-path walks the tip in 1 mm steps along a straight line, each step warm-started from the
-last (:func:`serpentail.solve_inverse_path`).  Targets of the issue: a cold solve
-<= 2 ms median, >= 1 000 path solves per second.  Nothing here asserts a time.
+path walks the tip in 1 mm steps around a circle of radius ``PATH_RADIUS_M``, each step
+warm-started from the last (:func:`serpentail.solve_inverse_path`).  Targets of the issue:
+a cold solve <= 2 ms median, >= 1 000 path solves per second.  Nothing asserts a time.
 """
 
 from __future__ import annotations
@@ -19,6 +19,9 @@ __all__ = ["INVERSE_CASES", "PATH_STEPS", "time_inverse"]
 INVERSE_CASES = 20
 #: Steps of the path in a full run (1 mm apart).
 PATH_STEPS = 200
+#: The path circles the tip of the 10 deg parallel bend at this radius [m] (inside the
+#: workspace: examples/inverse_tip.py reaches a 30 mm circle).
+PATH_RADIUS_M = 0.02
 
 
 def _targets(design, n: int, rng) -> list:
@@ -68,8 +71,16 @@ def time_inverse(cases: int = INVERSE_CASES, path_steps: int = PATH_STEPS) -> di
             "solved": int(ok),
             "reached_cold": int(cold),
         }
-    start = sources[0].tip_position_m
-    steps = start + np.outer(np.arange(path_steps) * 1e-3, [0.0, 1.0, 0.0])
+    from ..model.cables import cable_lengths
+    from ..model.kinematic_model import uniform_bend
+    from ..statics.solver import solve_statics
+
+    center = solve_statics(
+        design, cable_lengths(design, uniform_bend(design, [10, 10], [0, 0]))
+    ).tip_position_m
+    phi = np.arange(path_steps) * 1e-3 / PATH_RADIUS_M  # 1 mm of arc per step
+    ring = np.stack([np.cos(phi), np.sin(phi), np.zeros_like(phi)], axis=1)
+    steps = center + PATH_RADIUS_M * ring
     t0 = time.perf_counter()
     path = solve_inverse_path(design, tip_m=steps, progress=False)
     seconds = time.perf_counter() - t0
