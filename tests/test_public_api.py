@@ -47,7 +47,7 @@ def test_every_name_resolves_and_is_listed_by_dir():
 
 def test_star_import_gives_every_name():
     out = _run("from serpentail import *; print(sorted(k for k in dir() if not k.startswith('_')))")
-    assert out == str(sorted(PUBLIC_NAMES))
+    assert out == str(sorted(PUBLIC_NAMES + ADDED_NAMES))
 
 
 def test_import_loads_no_numerical_stack():
