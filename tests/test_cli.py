@@ -471,11 +471,12 @@ def test_every_subcommand_follows_the_protocol():
     from serpentail.cli.app import SUBCOMMANDS, build_parser
 
     names = [mod.NAME for mod in SUBCOMMANDS]
-    assert names == ["solve", "design", "reproduce", "sweep", "export-mjcf", "bench"]
+    assert names == ["solve", "design", "reproduce", "sweep", "export-mjcf", "bench", "inverse"]
     for mod in SUBCOMMANDS:
         assert isinstance(mod.HELP, str) and mod.HELP
         assert callable(mod.add_arguments) and callable(mod.run)
     parser = build_parser()
     for name in names:
-        args = parser.parse_args([name] if name != "sweep" else [name, "parallel"])
+        extra = {"sweep": ["parallel"], "inverse": ["--tip-mm", "0", "0", "400"]}
+        args = parser.parse_args([name, *extra.get(name, [])])
         assert args.command == name and hasattr(args, "debug")

@@ -161,7 +161,7 @@ def solve_inverse(
     --------
     >>> import serpentail as st
     >>> d = st.TailDesign.paper()
-    >>> inv = st.solve_inverse(d, tip_m=[0.05, 0.0, 0.40])
+    >>> inv = st.solve_inverse(d, tip_m=[-0.10, 0.0, 0.44])
     >>> inv.status, inv.error_m < 1e-5, inv.equilibrium.stable
     ('ok', True, True)
     """
