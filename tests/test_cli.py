@@ -476,6 +476,7 @@ def test_every_subcommand_follows_the_protocol():
         "design",
         "reproduce",
         "sweep",
+        "inverse",
         "workspace",
         "export-mjcf",
         "simulate",
@@ -487,6 +488,10 @@ def test_every_subcommand_follows_the_protocol():
         assert callable(mod.add_arguments) and callable(mod.run)
     parser = build_parser()
     for name in names:
-        required = {"sweep": ["parallel"], "workspace": ["--out", "ws"]}
+        required = {
+            "sweep": ["parallel"],
+            "workspace": ["--out", "ws"],
+            "inverse": ["--tip-mm", "0", "0", "400"],
+        }
         args = parser.parse_args([name, *required.get(name, [])])
         assert args.command == name and hasattr(args, "debug")

@@ -21,8 +21,11 @@ PUBLIC_NAMES = [
     "solve_statics", "solve_statics_paper", "split_angles", "straight_cable_lengths",
     "sweep", "uniform_bend", "uniform_bend_rad",
 ]  # fmt: skip
-#: Names added since, each with its issue: the workspace (issue 13, item 4).
-ADDED_NAMES = ["WorkspaceResult", "workspace"]
+#: Names added since, each with the feature that brought it.
+ADDED_NAMES = [
+    "InversePathResult", "InverseResult", "solve_inverse", "solve_inverse_path",  # inverse
+    "WorkspaceResult", "workspace",  # workspace
+]  # fmt: skip
 
 
 def _run(code: str) -> str:

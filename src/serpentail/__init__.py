@@ -68,6 +68,10 @@ _SOURCES = {
     "run_study": "studies",
     "WorkspaceResult": "inverse.workspace",
     "workspace": "inverse.workspace",
+    "InversePathResult": "inverse",
+    "InverseResult": "inverse",
+    "solve_inverse": "inverse",
+    "solve_inverse_path": "inverse",
 }
 
 __all__ = sorted(_SOURCES)

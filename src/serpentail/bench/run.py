@@ -49,6 +49,7 @@ from .cases import (
 )
 from .dynamics import run_dynamics
 from .global_search import time_global_search
+from .inverse import INVERSE_CASES, time_inverse
 from .long_sweep import LONG_SWEEP_STEPS, time_long_sweep
 from .machine import load_average, machine_info
 from .methods import (
@@ -104,6 +105,9 @@ class BenchConfig:
     workspace_samples : int
         Samples of the workspace of the paper's tail, sampled, solved and written end to
         end (0: not run; :mod:`~serpentail.bench.workspace`).
+    inverse_cases : int
+        Cold inverse targets per kind (tip, COM); 0: the inverse section is not run
+        (:mod:`~serpentail.bench.inverse`).
     raise_errors : bool
         Let an exception of a method propagate (``--debug``) instead of counting it as
         that case's failure.
@@ -126,6 +130,7 @@ class BenchConfig:
     long_sweep_steps: int = LONG_SWEEP_STEPS
     workspace_samples: int = WORKSPACE_SAMPLES
     raise_errors: bool = False
+    inverse_cases: int = INVERSE_CASES
 
     def __post_init__(self) -> None:
         """Check the counts, the scaling sizes and the sweep."""
@@ -173,6 +178,7 @@ class BenchConfig:
             startup_runs=2,
             long_sweep_steps=2000,
             workspace_samples=256,
+            inverse_cases=3,
         )
         return replace(base, **changes)
 
@@ -520,6 +526,9 @@ def run_benchmark(
     with scaling_context or contextlib.nullcontext():
         report["scaling"], scaling_agree = run_scaling(config, log)
 
+    if config.inverse_cases:
+        log(f"bench: inverse statics, {config.inverse_cases} cold targets per kind ...")
+        report["inverse"] = time_inverse(config.inverse_cases, 20 if config.quick else 200)
     if config.long_sweep_steps:
         log(f"bench: long sweep, {config.long_sweep_steps} steps to CSV ...")
         report["long_sweep"] = time_long_sweep(config.long_sweep_steps, log)

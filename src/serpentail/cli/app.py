@@ -28,7 +28,18 @@ from collections.abc import Sequence
 
 from .._version import __version__
 from ..errors import SerpentailError, SolverError
-from . import bench, design, export_mjcf, reproduce, simulate, solve, sweep, view, workspace
+from . import (
+    bench,
+    design,
+    export_mjcf,
+    inverse,
+    reproduce,
+    simulate,
+    solve,
+    sweep,
+    view,
+    workspace,
+)
 from ._common import (
     EXIT_CODES,
     EXIT_INPUT,
@@ -47,6 +58,7 @@ SUBCOMMANDS: tuple[types.ModuleType, ...] = (
     design,
     reproduce,
     sweep,
+    inverse,
     workspace,
     export_mjcf,
     simulate,
