@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .energy import evaluate_kernel, lagrangian_hessian_kernel
+from .energy import HESSIAN, evaluate_kernel, lagrangian_hessian_kernel
 from .linalg import (
     constraint_normals_kernel,
     multipliers_kernel,
@@ -108,7 +108,7 @@ def finish_kernel(q, lcmd, taut, stop_sign, params, strong):
     FinishResult
     """
     n_c, n_j = lcmd.shape[0], q.shape[0]
-    ev = evaluate_kernel(q, params, 2)
+    ev = evaluate_kernel(q, params, HESSIAN)
     normals = constraint_normals_kernel(ev.jac, taut, stop_sign)
     lam, rule = multipliers_kernel(ev.grad, normals)
     tensions = np.zeros(n_c)

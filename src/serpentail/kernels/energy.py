@@ -13,7 +13,20 @@ from numba import njit
 
 from .results import EnergyEval, Frames
 
-__all__ = ["evaluate_kernel", "lagrangian_hessian_kernel", "frames_kernel"]
+__all__ = [
+    "evaluate_kernel",
+    "lagrangian_hessian_kernel",
+    "frames_kernel",
+    "ENERGY",
+    "GRADIENT",
+    "HESSIAN",
+]
+
+#: The ``order`` of :func:`evaluate_kernel`: energy and lengths; also the gradient and
+#: Jacobian; also the Hessians.  Compiled callers pass these names, not the digits: numba
+#: compiles a kernel once more for every literal integer argument it is called with from
+#: compiled code, and once for a named constant (as from Python).
+ENERGY, GRADIENT, HESSIAN = 0, 1, 2
 
 
 @njit(cache=True)

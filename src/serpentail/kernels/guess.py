@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .energy import _cables
+from .energy import GRADIENT, _cables
 from .results import UniformBend
 
 __all__ = ["uniform_bend_guess_kernel"]
@@ -61,7 +61,7 @@ def uniform_bend_guess_kernel(lcmd, params, sub_segment, cable_segment, n_segmen
                     q[2 * i], q[2 * i + 1] = x0, x1
             lengths[:] = 0.0
             jac[:, :] = 0.0
-            _cables(q, params, lengths, jac, blocks, 1)
+            _cables(q, params, lengths, jac, blocks, GRADIENT)
             a00 = a01 = a11 = b0 = b1 = 0.0
             cost = 0.0
             for c in range(n_c):

@@ -20,6 +20,10 @@ from .results import ForceView, Loads
 
 __all__ = ["loads_kernel"]
 
+#: Joint types, the first index of the spring arrays of :class:`.params.KernelParams`
+#: (named, so that numba compiles :func:`_spring` once, not once per literal).
+BETA, GAMMA = 0, 1
+
 
 @njit(cache=True)
 def _add(acc_f, acc_m, row, p0, p1, p2, f0, f1, f2):
@@ -98,8 +102,8 @@ def _spring_loads(acc_f, acc_m, fr, params):
         r_prev = eye if i == 0 else fr.disk2base[i - 1]
         o, rj, rd = fr.joint_center_m[i], fr.joint2base[i], fr.disk2base[i]
         for sp in range(2):
-            _spring(acc_f, acc_m, 2 * i, o, r_prev, rj, 0, sp, params, k, f_pre)
-            _spring(acc_f, acc_m, 2 * i + 1, o, rj, rd, 1, sp, params, k, f_pre)
+            _spring(acc_f, acc_m, 2 * i, o, r_prev, rj, BETA, sp, params, k, f_pre)
+            _spring(acc_f, acc_m, 2 * i + 1, o, rj, rd, GAMMA, sp, params, k, f_pre)
 
 
 @njit(cache=True)

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .energy import evaluate_kernel, lagrangian_hessian_kernel
+from .energy import GRADIENT, HESSIAN, evaluate_kernel, lagrangian_hessian_kernel
 from .linalg import (
     constraint_normals_kernel,
     is_positive_definite_kernel,
@@ -55,6 +55,8 @@ AUGMENTATION = 10.0
 KAPPA_N = 100.0
 
 NEWTON_CONVERGED, NEWTON_FAILED, NEWTON_HIT = 0, 1, 2
+#: Newton iterations per active set in :func:`active_set_kernel`.
+NEWTON_MAX_ITER = 60
 
 
 @njit(cache=True)
@@ -197,7 +199,7 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
             q[j] = stop_sign[j] * lim
         else:
             q[j] = min(max(q[j], -lim), lim)
-    ev = evaluate_kernel(q, params, 2)
+    ev = evaluate_kernel(q, params, HESSIAN)
     jaf = _free_jacobian(ev.jac, free_idx, act_idx)
     t_a = np.zeros(na)
     if na > 0:
@@ -262,7 +264,7 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
                 q_try[j] = q[j]
             for f in range(nf):
                 q_try[free_idx[f]] += scale * dq[f]
-            ev_t = evaluate_kernel(q_try, params, 2)
+            ev_t = evaluate_kernel(q_try, params, HESSIAN)
             t_try = t_a + scale * dt
             r1_t, r2_t = _residual(
                 ev_t.grad, ev_t.jac, ev_t.lengths_m, lcmd, free_idx, act_idx, t_try
@@ -316,7 +318,7 @@ def active_set_kernel(
     seen = np.zeros((max_changes + 2, n_c + n_j), dtype=np.int64)
     n_seen = 0
     while n_changes <= max_changes:
-        nr = newton_kernel(q, active, stop_sign, lcmd, params, tol_eq, tol_len, 60)
+        nr = newton_kernel(q, active, stop_sign, lcmd, params, tol_eq, tol_len, NEWTON_MAX_ITER)
         nit += nr.nit
         if nr.status == NEWTON_FAILED:
             return ActiveSetResult(nr.q, active, stop_sign, False, nit)
@@ -336,7 +338,7 @@ def active_set_kernel(
         if n_seen < seen.shape[0]:
             seen[n_seen] = key
             n_seen += 1
-        ev = evaluate_kernel(q, params, 1)
+        ev = evaluate_kernel(q, params, GRADIENT)
         grad, lengths = ev.grad, ev.lengths_m
         normals = constraint_normals_kernel(ev.jac, active, stop_sign)
         n_a = int(np.sum(active))
@@ -381,7 +383,7 @@ def guess_active_set_kernel(q, lcmd, params, length_tol, limit_tol, prune):
     ActiveSetGuess
     """
     lim = params.joint_limit_rad
-    ev = evaluate_kernel(q, params, 1)
+    ev = evaluate_kernel(q, params, GRADIENT)
     grad, lengths = ev.grad, ev.lengths_m
     n_c, n_j = lcmd.shape[0], q.shape[0]
     active = np.zeros(n_c, dtype=np.bool_)
