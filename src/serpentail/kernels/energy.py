@@ -23,10 +23,11 @@ __all__ = [
 ]
 
 #: The ``order`` of :func:`evaluate_kernel`: energy and lengths; also the gradient and
-#: Jacobian; also the Hessians.  Compiled callers pass these names, not the digits: numba
-#: compiles a kernel once more for every literal integer argument it is called with from
-#: compiled code, and once for a named constant (as from Python).
-ENERGY, GRADIENT, HESSIAN = 0, 1, 2
+#: Jacobian; also the Hessians.  Compiled callers pass these, not the digits: numba types
+#: an integer constant (a digit or a global Python int) as a literal and compiles the
+#: callee once more for every such value, while a numpy integer is a plain int64, the type
+#: a call from Python passes; so each kernel compiles once.
+ENERGY, GRADIENT, HESSIAN = np.int64(0), np.int64(1), np.int64(2)
 
 
 @njit(cache=True)

@@ -21,8 +21,9 @@ from .results import ForceView, Loads
 __all__ = ["loads_kernel"]
 
 #: Joint types, the first index of the spring arrays of :class:`.params.KernelParams`
-#: (named, so that numba compiles :func:`_spring` once, not once per literal).
-BETA, GAMMA = 0, 1
+#: (numpy integers, so that numba compiles :func:`_spring` once, not once per literal:
+#: see :data:`.energy.HESSIAN`).
+BETA, GAMMA = np.int64(0), np.int64(1)
 
 
 @njit(cache=True, inline="always")

@@ -55,8 +55,9 @@ AUGMENTATION = 10.0
 KAPPA_N = 100.0
 
 NEWTON_CONVERGED, NEWTON_FAILED, NEWTON_HIT = 0, 1, 2
-#: Newton iterations per active set in :func:`active_set_kernel`.
-NEWTON_MAX_ITER = 60
+#: Newton iterations per active set in :func:`active_set_kernel` (a numpy integer, not a
+#: literal: see :data:`.energy.HESSIAN`).
+NEWTON_MAX_ITER = np.int64(60)
 
 
 @njit(cache=True, inline="always")
