@@ -242,9 +242,18 @@ def format_startup(report: dict) -> list[str]:
         median = "failed" if r["median_s"] is None else f"{r['median_s']:.3f}"
         times = ", ".join(f"{t:.3f}" for t in r["times_s"])
         rows.append([r["command"], median, f"{r['target_s']:g}", str(len(r["times_s"])), times])
+    first = st.get("first_use")
+    if first:  # one run, compiling into an empty numba cache
+        wall = f"{first['wall_s']:.1f}" if first["ok"] else "failed"
+        rows.append([first["command"], wall, f"{first['target_s']:g}", "1", wall])
     headers = ["command", "median s", "target s", "runs", "every run s"]
     out = ["## Start-up", "", markdown_table(headers, rows, right={1, 2, 3}), ""]
     out.append(bullet(st["note"] + "."))
+    if first:
+        cpu = "not reported" if first["cpu_s"] is None else f"{first['cpu_s']:.1f} s"
+        out.append(bullet(f"first use (nothing compiled yet): wall {wall} s, CPU {cpu}"))
+        if first["error"]:
+            out.append(bullet(f"{first['command']} failed: {first['error']}"))
     for key in ("import", "help", "solve"):
         if st[key]["error"]:
             out.append(bullet(f"{st[key]['command']} failed: {st[key]['error']}"))

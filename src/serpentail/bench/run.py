@@ -93,6 +93,9 @@ class BenchConfig:
         (:func:`~serpentail.bench.startup.time_startup`).
     startup_runs : int
         Fresh processes per start-up command.
+    first_use : bool
+        With ``startup``, also time the first solve with an empty numba cache
+        (:func:`~serpentail.bench.startup.time_first_use`; off in the smoke run).
     long_sweep_steps : int
         Steps of the long sweep solved and written to CSV end to end (0: not run;
         :mod:`~serpentail.bench.long_sweep`).
@@ -115,6 +118,7 @@ class BenchConfig:
     fresh_process: bool = True
     startup: bool = True
     startup_runs: int = 5
+    first_use: bool = True
     long_sweep_steps: int = LONG_SWEEP_STEPS
     raise_errors: bool = False
 
@@ -159,6 +163,7 @@ class BenchConfig:
             mujoco_repeats=1,
             time_budget_s=2.0,
             startup_runs=2,
+            first_use=False,
             long_sweep_steps=2000,
         )
         return replace(base, **changes)
@@ -344,7 +349,7 @@ def _first_call(report: dict, base: Case, config: BenchConfig, log) -> None:
         report["fresh_process"] = fresh_process()
     if config.startup:
         log(f"bench: start-up, {config.startup_runs} fresh process(es) per command ...")
-        report["startup"] = time_startup(config.startup_runs, log)
+        report["startup"] = time_startup(config.startup_runs, log, config.first_use)
 
 
 def _baseline_section(report, methods, cases, base, ref, config, log) -> list | None:

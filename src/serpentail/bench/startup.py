@@ -6,7 +6,9 @@ the median wall time of the runs next to its target (printed, never asserted):
 (the paper's tail, straight; its kernels compiled and cached on disk by then).  The
 command line is the ``serpentail`` console script next to :data:`sys.executable` when it
 exists (what users run), else ``python -m serpentail.cli``.  :func:`fresh_process` times
-the import and the first solve inside one new interpreter.
+the import and the first solve inside one new interpreter.  :func:`time_first_use` times
+the very first ``serpentail solve`` after installing: numba compiles the kernels it needs,
+here into an empty temporary ``NUMBA_CACHE_DIR`` (wall and CPU time of that process).
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -26,6 +29,8 @@ __all__ = [
     "time_command",
     "time_startup",
     "fresh_process",
+    "time_first_use",
+    "FIRST_USE_TARGET_S",
 ]
 
 #: ``(key, label, arguments after the interpreter or the command, target [s])``; the
@@ -38,6 +43,9 @@ STARTUP_COMMANDS = (
 #: Longest a start-up command may take before it counts as failed [s] (a first run that
 #: compiles the kernels takes about a minute).
 STARTUP_TIMEOUT_S = 600.0
+#: Target of the first ``serpentail solve`` after installing, compilation included [s]
+#: (issue 12: a goal, printed, never asserted).
+FIRST_USE_TARGET_S = 15.0
 
 
 def serpentail_command() -> tuple[list[str], str]:
@@ -123,7 +131,59 @@ def time_command(argv: list[str], runs: int, env: dict[str, str] | None = None) 
     }
 
 
-def time_startup(runs: int = 5, log: Callable[[str], None] | None = None) -> dict:
+def _children_cpu_s() -> float | None:
+    """CPU time (user + system) of the waited-for child processes so far [s], if known."""
+    try:
+        import resource
+    except ImportError:  # not on Windows
+        return None
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def time_first_use(cli: list[str] | None = None, env: dict[str, str] | None = None) -> dict:
+    """Time ``serpentail solve`` with nothing compiled yet: the first use after installing.
+
+    One fresh process of the paper's baseline solve with ``NUMBA_CACHE_DIR`` pointing to a
+    new empty folder, so that numba compiles every kernel the solve needs, whatever is
+    cached elsewhere (numba then neither reads nor writes the caches next to the sources).
+    The folder is deleted afterwards.
+
+    Parameters
+    ----------
+    cli : list of str, optional
+        The command line (default :func:`serpentail_command`).
+    env : dict, optional
+        The environment (default :func:`startup_env`); ``NUMBA_CACHE_DIR`` is replaced.
+
+    Returns
+    -------
+    dict
+        ``command`` (the label), ``target_s`` (:data:`FIRST_USE_TARGET_S`), ``wall_s``
+        (start to exit) [s], ``cpu_s`` (the process's user plus system time; None where
+        the platform does not report it) [s], ``ok`` and ``error`` (as
+        :func:`time_command`).
+    """
+    cli = serpentail_command()[0] if cli is None else cli
+    env = dict(startup_env() if env is None else env)
+    with tempfile.TemporaryDirectory(prefix="serpentail-numba-cache-") as cache:
+        env["NUMBA_CACHE_DIR"] = cache
+        cpu0 = _children_cpu_s()
+        row = time_command(cli + ["solve", "--json"], 1, env)
+        cpu1 = _children_cpu_s()
+    return {
+        "command": "serpentail solve --json, NUMBA_CACHE_DIR an empty folder",
+        "target_s": FIRST_USE_TARGET_S,
+        "wall_s": row["times_s"][0],
+        "cpu_s": None if cpu0 is None or cpu1 is None else cpu1 - cpu0,
+        "ok": row["ok"],
+        "error": row["error"],
+    }
+
+
+def time_startup(
+    runs: int = 5, log: Callable[[str], None] | None = None, first_use: bool = False
+) -> dict:
     """Start-up times of :data:`STARTUP_COMMANDS`, each in ``runs`` fresh processes.
 
     One untimed ``serpentail solve --json`` runs first, so that the kernels' on-disk
@@ -135,6 +195,9 @@ def time_startup(runs: int = 5, log: Callable[[str], None] | None = None) -> dic
         Fresh processes per command (the median is reported).
     log : callable, optional
         Receives one progress line per command.
+    first_use : bool, optional
+        Also time the first solve with an empty numba cache (:func:`time_first_use`,
+        about a minute of compilation on a 2-core machine).
 
     Returns
     -------
@@ -142,11 +205,17 @@ def time_startup(runs: int = 5, log: Callable[[str], None] | None = None) -> dic
         ``runs``, ``via`` (how the command line was run: :func:`serpentail_command`),
         ``note``, and per key of :data:`STARTUP_COMMANDS` (``import``, ``help``,
         ``solve``): ``command`` (the label), ``target_s`` and the keys of
-        :func:`time_command`.
+        :func:`time_command`; with ``first_use``, ``first_use``: the dict of
+        :func:`time_first_use`.
     """
     log = log or (lambda line: None)
     cli, via = serpentail_command()
     env = startup_env()
+    first = None
+    if first_use:
+        first = time_first_use(cli, env)
+        cpu = "" if first["cpu_s"] is None else f", {first['cpu_s']:.1f} s CPU"
+        log(f"  first use: {first['wall_s']:.1f} s{cpu} (target {FIRST_USE_TARGET_S:g} s)")
     time_command(cli + ["solve", "--json"], 1, env)  # untimed: caches filled
     out: dict = {
         "runs": runs,
@@ -164,6 +233,8 @@ def time_startup(runs: int = 5, log: Callable[[str], None] | None = None) -> dic
         median = "failed" if row["median_s"] is None else f"{row['median_s']:.3f} s"
         log(f"  {label}: {median} (target {target:g} s)")
         out[key] = row
+    if first is not None:
+        out["first_use"] = first
     return out
 
 

@@ -1,0 +1,71 @@
+"""The first use: what a solve compiles, and the bench row that times it.
+
+Compile times are measured by ``serpentail bench`` (its start-up section), never asserted
+here; these tests check what makes them short and the measurement's setup.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+from serpentail.bench.startup import FIRST_USE_TARGET_S, startup_env, time_first_use
+
+#: Solves the paper's tail straight, bent and through a short sweep, then prints the
+#: number of compiled signatures of every kernel called from Python.
+PROBE = r"""
+import json
+import serpentail as st
+from serpentail.kernels import check, guess, newton, sweep
+d = st.TailDesign.paper()
+eq = st.solve_statics(d, st.straight_cable_lengths(d))
+bent = st.cable_lengths(d, st.uniform_bend(d, [20.0, 20.0], [0.0, 0.0]))
+st.solve_statics(d, bent)
+st.solve_statics(d, bent, initial=eq)
+steps = [st.cable_lengths(d, st.uniform_bend(d, [b, b], [0.0, 0.0])) for b in (0.0, 5.0, 10.0)]
+st.sweep(d, steps, progress=False)
+kernels = {
+    "uniform_bend_guess_kernel": guess.uniform_bend_guess_kernel,
+    "guess_active_set_kernel": newton.guess_active_set_kernel,
+    "active_set_kernel": newton.active_set_kernel,
+    "finish_kernel": check.finish_kernel,
+    "warm_sweep_kernel": sweep.warm_sweep_kernel,
+}
+print(json.dumps({k: [str(s) for s in f.signatures] for k, f in kernels.items()}))
+"""
+
+
+def test_every_solve_kernel_has_one_specialisation():
+    # the Python callers pass the same dtypes and contiguity on every path (cold, warm,
+    # sweep), so numba compiles (or loads) each kernel once
+    proc = subprocess.run(
+        [sys.executable, "-W", "ignore", "-c", PROBE],
+        capture_output=True,
+        text=True,
+        timeout=1200,
+        env=startup_env(),
+    )
+    assert proc.returncode == 0, proc.stderr
+    sigs = json.loads(proc.stdout.strip().splitlines()[-1])
+    for name, found in sigs.items():
+        assert len(found) == 1, (name, found)
+
+
+def test_first_use_row_starts_from_an_empty_cache():
+    # the command sees an existing, empty NUMBA_CACHE_DIR of its own
+    code = (
+        "import os, sys; d = os.environ['NUMBA_CACHE_DIR']; "
+        "sys.exit(0 if os.path.isdir(d) and not os.listdir(d) else 3)"
+    )
+    row = time_first_use([sys.executable, "-c", code])
+    assert row["ok"], row["error"]
+    assert row["target_s"] == FIRST_USE_TARGET_S
+    assert row["wall_s"] > 0
+    assert row["cpu_s"] is None or row["cpu_s"] >= 0
+    assert "NUMBA_CACHE_DIR" in row["command"]
+
+
+def test_first_use_row_reports_a_failure():
+    row = time_first_use([sys.executable, "-c", "import sys; sys.exit(2)"])
+    assert not row["ok"] and row["error"].startswith("exit 2")
