@@ -24,7 +24,7 @@ from .results import CheckResult, FinishResult
 __all__ = ["check_kernel", "finish_kernel"]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def check_kernel(
     q, lcmd, tensions, taut, stop_sign, reactions, hess, blocks, lengths, jac, params, strong
 ):

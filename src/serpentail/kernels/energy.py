@@ -75,7 +75,7 @@ def frames_kernel(q, a, b):
     return Frames(r_jnt, r_dsk, p_jnt, p_dsk)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _gravity(q, params, energy_only, grad, hess):
     masses, com_off, g = params.body_mass_kg, params.disk_com_offset_m, params.gravity_m_s2
     n = q.shape[0] // 2
@@ -122,7 +122,7 @@ def _gravity(q, params, energy_only, grad, hess):
     return energy
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _springs(q, params, grad, hess):
     c0s, ps, qs = params.spring_c0_m2, params.spring_p_m2, params.spring_q_m2
     k_sub, f0_sub = params.stiffness_N_per_m, params.preload_N

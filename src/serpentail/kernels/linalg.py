@@ -58,7 +58,7 @@ def constraint_normals_kernel(jac, active, stop_sign):
     return out
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _null_space_qr(a, n):
     """Find the null space of ``a`` (m, n) by a column-pivoted Householder QR of ``a^T``.
 
@@ -240,7 +240,7 @@ def is_positive_definite_kernel(a, floor):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _independent_ls(a, b):
     """Solve ``a x = b`` (``a`` tall, ``m >= n``) in least squares by the normal equations.
 

@@ -26,7 +26,7 @@ __all__ = ["loads_kernel"]
 BETA, GAMMA = np.int64(0), np.int64(1)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _add(acc_f, acc_m, row, p0, p1, p2, f0, f1, f2):
     """Add force ``f`` applied at point ``p`` to row ``row`` (0: mount, ``k + 1``: body k)."""
     acc_f[row, 0] += f0
@@ -37,7 +37,7 @@ def _add(acc_f, acc_m, row, p0, p1, p2, f0, f1, f2):
     acc_m[row, 2] += p0 * f1 - p1 * f0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _spring(acc_f, acc_m, parent, o, r_parent, r_child, h, sp, params, k, f_pre):
     """Add spring ``sp`` of joint type ``h`` (0 beta, 1 gamma) of one joint.
 
@@ -61,7 +61,7 @@ def _spring(acc_f, acc_m, parent, o, r_parent, r_child, h, sp, params, k, f_pre)
     _add(acc_f, acc_m, parent + 1, b0, b1, b2, -s * d0, -s * d1, -s * d2)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _gravity_loads(acc_f, acc_m, fr, params):
     """Add gravity, Eqs. (16)-(17): along -x at each COM.
 
@@ -89,7 +89,7 @@ def _gravity_loads(acc_f, acc_m, fr, params):
     return total_mass, cm0, cm1, cm2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _spring_loads(acc_f, acc_m, fr, params):
     """Add the springs, Eqs. (18)-(24): the tension pulls each anchor toward the other.
 
@@ -107,7 +107,7 @@ def _spring_loads(acc_f, acc_m, fr, params):
             _spring(acc_f, acc_m, 2 * i + 1, o, rj, rd, GAMMA, sp, params, k, f_pre)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _cable_loads(acc_f, acc_m, fr, tensions, params):
     """Add the cables, Eqs. (25)-(26).
 
@@ -139,7 +139,7 @@ def _cable_loads(acc_f, acc_m, fr, tensions, params):
             x0, x1, x2 = y0, y1, y2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _joint_moments(acc_f, acc_m, fr, joint1_force, joint1_moment):
     """Sum the loads from the tip to the base (Eqs. 11-15).
 

@@ -60,7 +60,7 @@ NEWTON_CONVERGED, NEWTON_FAILED, NEWTON_HIT = 0, 1, 2
 NEWTON_MAX_ITER = np.int64(60)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _inertia_shift(hl, z):
     """Return the diagonal shift that makes ``hl`` positive definite on the span of ``z``.
 
@@ -83,7 +83,7 @@ def _inertia_shift(hl, z):
     return 0.0 if w[0] > floor else floor - w[0]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _augmented_is_positive_definite(hl, jaf):
     """Test (sufficient) that ``hl`` is positive definite on the null space of ``jaf``.
 
@@ -111,7 +111,7 @@ def _augmented_is_positive_definite(hl, jaf):
     return is_positive_definite_kernel(aug, INERTIA_FLOOR_REL * max(1.0, big))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _residual(grad, jac, lengths, lcmd, free_idx, act_idx, t_a):
     nf, na = free_idx.shape[0], act_idx.shape[0]
     r1 = np.empty(nf)
@@ -127,7 +127,7 @@ def _residual(grad, jac, lengths, lcmd, free_idx, act_idx, t_a):
     return r1, r2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _free_jacobian(jac, free_idx, act_idx):
     out = np.empty((act_idx.shape[0], free_idx.shape[0]))
     for c in range(act_idx.shape[0]):
@@ -136,7 +136,7 @@ def _free_jacobian(jac, free_idx, act_idx):
     return out
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _absmax(v):
     m = 0.0
     for x in v:
@@ -145,7 +145,7 @@ def _absmax(v):
     return m
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _ratio_test(q, free_idx, dq, lim):
     """Find the longest step along ``dq`` that keeps every free joint within its range.
 
@@ -166,7 +166,7 @@ def _ratio_test(q, free_idx, dq, lim):
     return j_hit, room_min
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_iter):
     """Run Newton on the KKT equations for a fixed active set.
 

@@ -19,7 +19,7 @@ from .results import Loads, SweepSteps, WarmSweep
 __all__ = ["warm_sweep_kernel"]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _empty_steps(n_steps, n_c, n_j):
     """Allocate the per-step arrays of :class:`.results.SweepSteps` (zeros)."""
     loads = Loads(
@@ -47,7 +47,7 @@ def _empty_steps(n_steps, n_c, n_j):
     )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _store(steps, k, aset, fin):
     """Write step ``k``: the active-set result ``aset`` and its check ``fin``."""
     steps.q[k] = aset.q
