@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .energy import evaluate_kernel
+from .energy import GRADIENT, evaluate_kernel
 from .linalg import constraint_normals_kernel, least_squares_kernel, multipliers_kernel
 from .newton import NEWTON_FAILED, NEWTON_HIT, _absmax, newton_kernel
 from .results import ActiveSetResult
@@ -27,7 +27,7 @@ def _stop_to_release(q, active, stop_sign, lcmd, params):
     on stops able to shorten it (its normal has no component on the free joints): the
     joint whose leaving its stop shortens that cable fastest is released.
     """
-    ev = evaluate_kernel(q, params, 1)
+    ev = evaluate_kernel(q, params, GRADIENT)
     c_worst, excess = -1, 0.0
     for c in range(lcmd.shape[0]):
         if active[c] and ev.lengths_m[c] - lcmd[c] > excess:
@@ -128,7 +128,7 @@ def continuation_step_kernel(
         if n_seen < seen.shape[0]:
             seen[n_seen] = key
             n_seen += 1
-        ev = evaluate_kernel(q, params, 1)
+        ev = evaluate_kernel(q, params, GRADIENT)
         grad, lengths = ev.grad, ev.lengths_m
         normals = constraint_normals_kernel(ev.jac, active, stop_sign)
         n_a = int(np.sum(active))

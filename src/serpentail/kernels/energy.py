@@ -13,7 +13,21 @@ from numba import njit
 
 from .results import EnergyEval, Frames
 
-__all__ = ["evaluate_kernel", "lagrangian_hessian_kernel", "frames_kernel"]
+__all__ = [
+    "evaluate_kernel",
+    "lagrangian_hessian_kernel",
+    "frames_kernel",
+    "ENERGY",
+    "GRADIENT",
+    "HESSIAN",
+]
+
+#: The ``order`` of :func:`evaluate_kernel`: energy and lengths; also the gradient and
+#: Jacobian; also the Hessians.  Compiled callers pass these, not the digits: numba types
+#: an integer constant (a digit or a global Python int) as a literal and compiles the
+#: callee once more for every such value, while a numpy integer is a plain int64, the type
+#: a call from Python passes; so each kernel compiles once.
+ENERGY, GRADIENT, HESSIAN = np.int64(0), np.int64(1), np.int64(2)
 
 
 @njit(cache=True)
