@@ -81,6 +81,19 @@ def test_round_trip_tip_and_com_on_random_designs(seed):
     np.testing.assert_allclose(inv.equilibrium.com_m, eq.com_m, atol=TOL_M)
 
 
+def test_held_workspace_points_are_reached():
+    # Points of the workspace are held by construction (each a forward solve of a sampled
+    # command, certified stable), so none may be reported unreachable; about half of such
+    # points lie beyond a local minimum of the distance seen from the straight tail
+    # (strong bends, joints on stops), which is what the atlas starts are for.
+    d = st.TailDesign.paper()
+    ws = st.workspace(d, samples=512, seed=3, progress=False)
+    for p in ws.points_m[:: len(ws.points_m) // 8][:8]:
+        inv = st.solve_inverse(d, tip_m=p)
+        assert inv.status == "ok", (p, inv.message)
+        assert_answer_holds(d, inv, p)
+
+
 def test_least_tension_answer_needs_no_more_than_the_source_command():
     # the source command is one member of the family reaching its tip: the answer,
     # which minimises sum T^2, carries at most as much

@@ -27,6 +27,7 @@ when the least-tension one is not reached cold.
 from __future__ import annotations
 
 from functools import lru_cache
+from itertools import chain
 
 import numpy as np
 
@@ -37,6 +38,7 @@ from ..statics.equilibrium import StaticEquilibrium, Tolerances
 from ..statics.evaluation import evaluate
 from ..statics.kkt import constraint_normals, multipliers, reduced_hessian_margin
 from ..statics.solver import solve_statics
+from .atlas import atlas_starts
 from .qp import least_tensions
 from .result import InverseResult
 from .sensitivity import command_sensitivity, forced_equilibrium, tension_sensitivity
@@ -179,7 +181,10 @@ def solve_inverse(
     tol = tolerances or Tolerances()
     first = _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m, tol)
     if first.status == "unreachable" and initial is None:
-        for q1, t1, s1 in _other_starts(design, target, lo_n, hi_n):
+        starts = chain(
+            _other_starts(design, target, lo_n, hi_n), atlas_starts(design, target, lo_n, hi_n)
+        )
+        for q1, t1, s1 in starts:
             other = _solve_family_member(design, target, q1, t1, s1, lo_n, hi_n, tolerance_m, tol)
             if other.status == "ok" or (
                 other.status == "unreachable"
