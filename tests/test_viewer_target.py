@@ -74,7 +74,7 @@ def test_unreachable_target_shows_the_nearest_point(state):
     distance = np.linalg.norm(tip - np.asarray(FAR_TIP_M))
     assert desc.error_m == pytest.approx(distance, rel=1e-9)
     text = desc.panel_markdown()
-    x, y, z = (f"{v * 1e3:.1f}" for v in tip)
+    x, y, z = (f"{round(v * 1e3, 1) + 0.0:.1f}" for v in tip)  # mm, never "-0.0"
     assert f"**unreachable**: {desc.message}; nearest point {x}, {y}, {z} mm," in text
     assert f"{distance * 1e3:.1f} mm away" in text
 

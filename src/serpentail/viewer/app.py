@@ -28,6 +28,7 @@ from ..model.cables import cable_lengths, straight_cable_lengths
 from ..model.kinematic_model import uniform_bend
 from .scene import TailScene, colorbar_html
 from .state import Command, ViewerState, inverse_solver, solve_json_text
+from .target import TargetState, point_of
 
 __all__ = ["INSTALL_HINT", "ViewerHandle", "ViewerNotInstalledError", "require_viser", "serve"]
 
@@ -152,6 +153,12 @@ class _Viewer:
         self.command_folder = None
         self.tail_scene: TailScene | None = None
         self.solve_inverse = inverse_solver()
+        self.target_state: TargetState | None = None
+        self.gizmo = None
+        self._pending = None  # the latest target not yet solved [m]
+        self._busy = False
+        self._cond = threading.Condition()
+        self._worker: threading.Thread | None = None
         #: (start, end) wall-clock times [s since the epoch] of the last refreshes.
         self.timings: deque[tuple[float, float]] = deque(maxlen=1000)
         self._build_design_gui(json_path)
@@ -182,8 +189,12 @@ class _Viewer:
             self.direct = gui.add_checkbox(
                 "cable offsets [mm]", False, hint="command each cable's length offset from straight"
             )
-            reset = gui.add_button("straight")
+            self.target_kind = gui.add_dropdown(
+                "target", ["tip", "COM"], initial_value="tip", visible=False
+            )
+            self.reset_button = reset = gui.add_button("straight")
         self.mode.on_update(lambda _: self._mode_changed())
+        self.target_kind.on_update(lambda _: self._kind_changed())
         self.direct.on_update(lambda _: self._direct_changed())
         reset.on_click(lambda _: self._reset())
         with gui.add_folder("Export", order=6):
@@ -231,6 +242,9 @@ class _Viewer:
     def load(self, design: TailDesign) -> None:
         """Show ``design`` at its straight command (a new scene and new sliders)."""
         with self.lock:
+            if self.target_state is not None:  # the scene reset removes the gizmo
+                self._leave_target(redraw=False)
+                self.mode.value = "command"
             self.design = design
             self.state = ViewerState(design)
             self.server.scene.reset()
@@ -347,20 +361,126 @@ class _Viewer:
             self._show_direct(True)
             self._set_quietly(pairs)
 
+    # ------------------------------------------------------------------ target mode
     def _mode_changed(self) -> None:
-        """Target mode's hook: see docs/viewer.md ("Target mode")."""
-        target = self.mode.value == "target"
-        self.command_folder.visible = not target
-        if target:
-            self.panel.content = (
-                "**target mode** needs the inverse statics wired in (docs/viewer.md, "
-                '"Target mode"); back to command mode.'
+        """Enter or leave target mode (docs/viewer.md, "Target mode")."""
+        with self.lock:
+            target = self.mode.value == "target"
+            if target and self.target_state is None:
+                self._enter_target()
+            elif not target and self.target_state is not None:
+                self._leave_target()
+
+    def _kind(self) -> str:
+        return "com" if self.target_kind.value == "COM" else "tip"
+
+    def _enter_target(self) -> None:
+        """Put the gizmo at the tip (or COM) shown, and solve for it."""
+        scene = self.state.scene
+        self.command_folder.visible = False
+        self.direct.visible = self.reset_button.visible = self.nearest_button.visible = False
+        self.target_kind.visible = True
+        kind = self._kind()
+        self.target_state = TargetState(
+            self.design, kind, initial=self.state.last, solve=self.solve_inverse
+        )
+        start = point_of(scene, kind)
+        self.gizmo = self.server.scene.add_transform_controls(
+            "/target_gizmo",
+            scale=0.25 * self.tail_scene.length_m,
+            disable_rotations=True,
+            position=tuple(start),
+        )
+        self.gizmo.on_update(lambda event: self.submit_target(event.target.position))
+        self.tail_scene.draw_target(start, None)
+        self.panel.content = "**target mode**: solving ..."
+        self.submit_target(start)
+
+    def _leave_target(self, redraw: bool = True) -> None:
+        with self._cond:
+            self._pending = None
+        self.target_state = None
+        if self.gizmo is not None and redraw:
+            self.gizmo.remove()
+        self.gizmo = None
+        self.target_kind.visible = False
+        self.direct.visible = self.reset_button.visible = True
+        if redraw:
+            self.tail_scene.draw_target(None, None)
+            self.command_folder.visible = True
+            self.last_command = None
+            self.refresh()
+
+    def _kind_changed(self) -> None:
+        """Tip <-> COM: the gizmo moves to that point of the tail shown."""
+        with self.lock:
+            if self.target_state is None:
+                return
+            old = self.target_state
+            kind = self._kind()
+            scene = old.description.scene if old.description is not None else self.state.scene
+            self.target_state = TargetState(
+                self.design, kind, initial=old.last, solve=self.solve_inverse
             )
-            self.mode.value = "command"
+            self.set_target(point_of(scene, kind))
+
+    def set_target(self, position_m) -> None:
+        """Move the gizmo to ``position_m`` ``(3,)`` [m] and solve for it (as a drag does)."""
+        if self.gizmo is not None:
+            self.gizmo.position = tuple(float(v) for v in position_m)
+        self.submit_target(position_m)
+
+    def submit_target(self, position_m) -> None:
+        """Queue ``position_m`` for the solver thread, replacing any target not yet solved."""
+        with self._cond:
+            self._pending = np.array(position_m, dtype=float)
+            self._cond.notify_all()
+            if self._worker is None:
+                self._worker = threading.Thread(target=self._solve_targets, daemon=True)
+                self._worker.start()
+
+    def wait_idle(self, timeout_s: float = 600.0) -> bool:
+        """Wait until every submitted target is solved and drawn; False on timeout."""
+        with self._cond:
+            return self._cond.wait_for(
+                lambda: self._pending is None and not self._busy, timeout=timeout_s
+            )
+
+    def _solve_targets(self) -> None:
+        """Run the solver thread: solve the latest target only, draw it, repeat."""
+        while True:
+            with self._cond:
+                self._busy = False
+                self._cond.notify_all()
+                self._cond.wait_for(lambda: self._pending is not None)
+                target, self._pending = self._pending, None
+                self._busy = True
+            with self.lock:
+                state = self.target_state
+                if state is None:
+                    continue
+                started = time.time()
+                try:
+                    desc = state.update(target)
+                    with self.server.atomic():
+                        self.tail_scene.draw(desc.scene)
+                        self.tail_scene.draw_target(desc.target_m, desc.nearest_m)
+                        self.panel.content = desc.panel_markdown()
+                        self.legend.content = colorbar_html(desc.scene.tension_scale_N)
+                    self.server.flush()
+                except Exception as exc:  # noqa: BLE001 -- the server must keep serving
+                    self.panel.content = f"**target mode failed**: {type(exc).__name__}: {exc}"
+                self.timings.append((started, time.time()))
+
+    def _shown(self):
+        """Return the scene description drawn now (target mode's or command mode's)."""
+        if self.target_state is not None and self.target_state.description is not None:
+            return self.target_state.description.scene
+        return self.state.scene
 
     def _write_json(self, event) -> None:
         with self.lock:
-            desc = self.state.scene
+            desc = self._shown()
             eq = desc.equilibrium if desc is not None else None
             if eq is None:
                 self.json_note.content = "no result to write: " + (desc.message if desc else "")

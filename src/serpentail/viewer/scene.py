@@ -41,6 +41,8 @@ STOP_COLOR = (230, 30, 30)
 COM_COLOR = (255, 140, 0)
 FORCE_COLOR = (220, 40, 40)
 MOMENT_COLOR = (40, 90, 220)
+TARGET_COLOR = (20, 170, 80)
+NEAREST_COLOR = (200, 30, 200)
 #: Dash and gap of a slack cable, as fractions of the hole radius.
 DASH_FRACTION, GAP_FRACTION = 0.35, 0.25
 
@@ -184,6 +186,51 @@ class TailScene:
             ghost = desc.ghost_polyline_m
             points = polyline_segments(ghost) if ghost is not None else np.zeros((1, 2, 3))
             self._lines("/ghost", points, GHOST_COLOR, 2.0 * self.line_m, ghost is not None)
+        self.server.flush()
+
+    def draw_target(self, target_m=None, nearest_m=None) -> None:
+        """Show the target point and, for an unreachable one, the nearest point found.
+
+        Parameters
+        ----------
+        target_m, nearest_m : array_like, shape (3,), or None
+            [m]; None hides the marker (the nearest point's line and label with it).
+        """
+        scene = self.server.scene
+        sv, sf = self._sphere
+        with self.server.atomic():
+            for name, point, color, text in (
+                ("target", target_m, TARGET_COLOR, "target"),
+                ("nearest", nearest_m, NEAREST_COLOR, "nearest"),
+            ):
+                visible = point is not None
+                pos = tuple(float(v) for v in (point if visible else np.zeros(3)))
+                node = f"/markers/{name}"
+                self._node(
+                    node,
+                    lambda node=node, pos=pos, color=color, visible=visible: scene.add_mesh_simple(
+                        node,
+                        sv * 1.4,
+                        sf,
+                        color=color,
+                        position=pos,
+                        visible=visible,
+                        cast_shadow=False,
+                    ),
+                    position=pos,
+                    visible=visible,
+                )
+                label = f"{node}/label"
+                self._node(
+                    label,
+                    lambda label=label, text=text, visible=visible: scene.add_label(
+                        label, text, font_screen_scale=0.7, visible=visible
+                    ),
+                    visible=visible,
+                )
+            both = target_m is not None and nearest_m is not None
+            gap = np.array([[target_m, nearest_m]]) if both else np.zeros((1, 2, 3))
+            self._lines("/markers/gap", gap, NEAREST_COLOR, self.line_m, both)
         self.server.flush()
 
     def _node(self, name: str, create, **props):

@@ -38,7 +38,8 @@ def point_of(scene: SceneDescription, kind: str) -> np.ndarray:
 
 
 def _mm(point_m) -> str:
-    return ", ".join(f"{v * 1e3:.1f}" for v in np.asarray(point_m, dtype=float))
+    # round first: -0.0 + 0.0 is 0.0, so a point on a plane of symmetry never prints "-0.0"
+    return ", ".join(f"{round(v * 1e3, 1) + 0.0:.1f}" for v in np.asarray(point_m, dtype=float))
 
 
 @dataclass(frozen=True)
