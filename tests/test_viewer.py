@@ -275,3 +275,81 @@ def test_controls_without_a_browser(tmp_path):
         assert f"| 1-1 | {app.state.scene.tensions_N[0]:.2f} | taut |" in app.panel.content
     finally:
         handle.stop()
+
+
+def test_target_mode_in_browser(browser):
+    """Target mode chosen in the page puts a gizmo at the tip; a target moved from Python
+    (through the gizmo's handle, as a drag does) updates the panel in the page, and an
+    unreachable one shows "unreachable" with the nearest point."""
+    from serpentail.viewer import serve
+
+    handle = serve(port=0, designs_dir=None)
+    app = handle.app
+    page = browser.new_page(viewport={"width": 1280, "height": 800})
+    page.set_default_timeout(TIMEOUT_MS)
+    try:
+        page.goto(handle.url)
+        page.wait_for_function("() => document.body.textContent.includes('tension [N]')")
+        page.locator("input.mantine-Select-input[value=command]").click()
+        page.get_by_role("option", name="target").click()
+        page.wait_for_function("() => document.body.textContent.includes('target tip')")
+        assert app.wait_idle()
+        # the gizmo sits at the tip of the equilibrium shown
+        tip = app.target_state.description.scene.disk_center_m[-1]
+        np.testing.assert_allclose(app.gizmo.position, tip, atol=1e-6)
+        assert app.target_state.description.success
+        # a held target (docs/inverse.md's example), then one 2 m away
+        app.set_target((-0.10, 0.0, 0.44))
+        page.wait_for_function(
+            "() => document.body.textContent.includes('-100.0, 0.0, 440.0 mm: held')"
+        )
+        app.set_target((2.0, 0.0, 0.0))
+        page.wait_for_function("() => document.body.textContent.includes('nearest point')")
+        text = page.evaluate("() => document.body.textContent")
+        desc = app.target_state.description
+        assert "unreachable: target unreachable" in text and desc.nearest_m is not None
+        assert f"{desc.error_m * 1e3:.1f} mm away" in text
+        ARTEFACTS.mkdir(parents=True, exist_ok=True)
+        page.screenshot(path=str(ARTEFACTS / "viewer_target.png"))
+        # back to command mode: the gizmo goes, the sliders come back
+        app.mode.value = "command"
+        assert app.gizmo is None and app.command_folder.visible
+    finally:
+        page.close()
+        handle.stop()
+
+
+def test_target_mode_without_a_browser():
+    """Target mode's server side: a burst of drag updates ends at the latest target, the
+    tip/COM switch moves the gizmo to the COM, a design load returns to command mode."""
+    pytest.importorskip("viser", reason="pip install 'serpentail[viewer]'")
+    import serpentail as st
+    from serpentail.viewer import serve
+
+    handle = serve(port=0, designs_dir=ROOT / "designs")
+    app = handle.app
+    try:
+        app.mode.value = "target"
+        assert app.wait_idle() and app.target_kind.visible and not app.command_folder.visible
+        targets = [(-0.10 + 0.002 * k, 0.0, 0.44) for k in range(6)]
+        for target in targets:  # as drag updates arrive: only the latest must be drawn
+            app.submit_target(target)
+        assert app.wait_idle()
+        desc = app.target_state.description
+        np.testing.assert_array_equal(desc.target_m, targets[-1])
+        tip = st.forward_kinematics(app.design, desc.scene.equilibrium.q).disk_center_m[-1]
+        assert desc.success and np.linalg.norm(tip - targets[-1]) <= desc.inverse.tolerance_m
+        assert "held" in app.panel.content
+        # the COM target starts where the COM is
+        com = desc.scene.com_m
+        app.target_kind.value = "COM"
+        assert app.wait_idle()
+        np.testing.assert_allclose(app.gizmo.position, com, atol=1e-6)
+        assert app.target_state.description.success and "target COM" in app.panel.content
+        # the JSON button writes the target's equilibrium
+        assert app._shown() is app.target_state.description.scene
+        # a design load leaves target mode
+        app.design_choice.value = "paper.toml"
+        assert app.mode.value == "command" and app.gizmo is None and app.state.scene.success
+    finally:
+        handle.stop()
