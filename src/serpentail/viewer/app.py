@@ -130,6 +130,10 @@ def serve(
     viser = require_viser()
     with contextlib.nullcontext() if verbose else contextlib.redirect_stdout(io.StringIO()):
         server = viser.ViserServer(host=host, port=port, verbose=verbose)  # prints a banner
+    # Plain lighting: no environment map (image-based lighting) and no shadow pass, so a
+    # frame stays cheap, also in a software-rendered (SwiftShader) browser.
+    server.scene.configure_environment_map(hdri=None)
+    server.scene.configure_default_lights(enabled=True, cast_shadow=False)
     app = _Viewer(server, design or TailDesign.paper(), designs_dir, Path(json_path))
     bound = server.get_port()
     shown_host = "127.0.0.1" if host in ("0.0.0.0", "") else host
