@@ -175,8 +175,12 @@ def solve_inverse(
         bend_deg=bend_deg,
     )
     lo_n, hi_n = _check_bounds(tension_min_N, tension_max_N, tolerance_m)
-    q0, t0, sign0 = _start(design, target, initial, lo_n, hi_n)
     tol = tolerances or Tolerances()
+    if isinstance(initial, InverseResult):
+        warm = _warm_step(design, target, initial, lo_n, hi_n, tolerance_m, tol, prefer_cold)
+        if warm is not None:
+            return warm
+    q0, t0, sign0 = _start(design, target, initial, lo_n, hi_n)
     first = _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m, tol)
     if first.status == "unreachable" and initial is None:
         for q1, t1, s1 in _other_starts(design, target, lo_n, hi_n):
@@ -443,6 +447,86 @@ def _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m,
     reached_cold = bool(cold.success and np.max(np.abs(cold.q - eq.q)) <= REACHED_COLD_TOL_RAD)
     return verdict(
         design, target, eq, cmd, planned, at_bound, grad, lo_n, hi_n, tolerance_m, reached_cold, it
+    )
+
+
+def _warm_step(design, target, prev, lo_n, hi_n, tolerance_m, tol, prefer_cold):
+    """Step from a verified answer by Gauss-Newton on its commands; keep it if optimal.
+
+    From the commands of ``prev`` (an ``ok`` answer with the same bounds), Gauss-Newton
+    steps on the taut cables' commands with :func:`.sensitivity.command_sensitivity`,
+    each verified by :func:`serpentail.solve_statics`, until the target is met to the
+    outer iteration's aim; a slack cable is commanded :data:`SLACK_MARGIN_M` beyond its
+    path length at the iterate before the last (the last correction moves it by far less
+    than the margin).  The result is kept only if it passes the outer iteration's own
+    stopping test: the least-tension program linearised there moves no tension more than
+    :data:`STEP_TOL_N` (so it is the least ``sum T^2`` member the full solve would stop
+    at), it is stable, and (with ``prefer_cold``) a cold solve reaches it.  ``None``
+    otherwise, and for targets that are their own mirror image: the caller then runs
+    the full solve from ``prev``.
+    """
+    from ..statics.symmetry import design_mirrors
+    from .symmetric import SYMMETRIC_TARGET_TOL, mirror_target_value
+
+    old = prev.equilibrium
+    if (
+        not prev.success
+        or prev.tension_min_N != lo_n
+        or prev.tension_max_N != hi_n
+        or old.q.shape != (design.n_joints,)
+    ):
+        return None
+    for mirror in design_mirrors(design):
+        if (
+            np.max(np.abs(mirror_target_value(target, mirror) - target.value))
+            <= SYMMETRIC_TARGET_TOL
+        ):
+            return None
+    aim = tolerance_m * INNER_TOL_FRACTION
+    eq, cmd, steps = old, np.array(prev.commanded_lengths_m, dtype=float), 0
+    while True:
+        h, jh = target_jacobian(design, target, eq.q)
+        r = target.value - h
+        if np.max(np.abs(r)) <= aim:
+            break
+        if steps == MAX_POLISH_STEPS:
+            return None
+        step = np.linalg.lstsq(jh @ command_sensitivity(design, eq), r, rcond=None)[0]
+        cmd = cmd + step
+        if lo_n == 0.0:  # slack cables: SLACK_MARGIN_M beyond the current path length
+            cmd = np.where(eq.tensions_N <= 0.0, eq.cable_lengths_m + SLACK_MARGIN_M, cmd)
+        eq = solve_statics(design, cmd, initial=eq, tolerances=tol)
+        steps += 1
+        if not (eq.success and eq.stable):
+            return None
+    lo, hi = np.full(design.n_cables, lo_n), np.full(design.n_cables, hi_n)
+    if lo_n == 0.0 and np.any(eq.tensions_N[~eq.taut] != 0.0):
+        return None
+    forced = forced_equilibrium(design, eq.tensions_N, eq.q, eq.stop_sign)
+    if not forced.converged:
+        return None
+    a = jh @ tension_sensitivity(forced)
+    x, at_bound = least_tensions(a, r + a @ eq.tensions_N, lo, hi)
+    if float(np.max(np.abs(x - eq.tensions_N))) > STEP_TOL_N:
+        return None
+    cold = solve_statics(design, cmd, tolerances=tol)
+    reached_cold = bool(cold.success and np.max(np.abs(cold.q - eq.q)) <= REACHED_COLD_TOL_RAD)
+    if prefer_cold and not reached_cold:
+        return None
+    planned = float(np.max(point_errors(design, target, eq.q)))
+    return verdict(
+        design,
+        target,
+        eq,
+        cmd,
+        planned,
+        at_bound,
+        -a.T @ r,
+        lo_n,
+        hi_n,
+        tolerance_m,
+        reached_cold,
+        steps,
     )
 
 
