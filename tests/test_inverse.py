@@ -424,3 +424,25 @@ def test_cli_inverse_path_csv(tmp_path, capsys):
     f.write_text("x,y\n1,2\n")
     assert main(["inverse", "--path-csv", str(f)]) == 2
     assert "tip_x_mm" in capsys.readouterr().err
+
+
+def test_warm_path_steps_are_the_least_tension_answers():
+    """A warm-started path step returns the answer of a cold solve of the same target."""
+    from serpentail.inverse.solver import SLACK_MARGIN_M
+
+    d = st.TailDesign.paper()
+    eq = forward_case(d, np.random.default_rng(6), spread_deg=6.0)
+    steps = eq.tip_position_m + np.outer(np.arange(9) * 1e-3, [0.0, 1.0, 0.0])
+    path = st.solve_inverse_path(d, tip_m=steps)
+    assert np.all(path.success), path.status
+    for k in (2, 5, 8):
+        warm, cold = path.results[k], st.solve_inverse(d, tip_m=steps[k])
+        assert cold.success, cold.message
+        assert_answer_holds(d, warm, steps[k])
+        tw, tc = warm.equilibrium.tensions_N, cold.equilibrium.tensions_N
+        np.testing.assert_allclose(tw, tc, atol=1e-4)
+        assert np.sum(tw**2) == pytest.approx(np.sum(tc**2), rel=1e-6)
+        np.testing.assert_allclose(warm.equilibrium.q, cold.equilibrium.q, atol=1e-5)
+        slack = tw == 0.0
+        gap = warm.commanded_lengths_m - warm.equilibrium.cable_lengths_m
+        assert np.all(np.abs(gap[slack] - SLACK_MARGIN_M) < 0.1 * SLACK_MARGIN_M)
