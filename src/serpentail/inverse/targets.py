@@ -215,19 +215,34 @@ def target_jacobian(design: TailDesign, target: Target, q: np.ndarray):
     return _values_and_jacobian(design, target, q, jacobian=True)
 
 
+def _kernel_args(design: TailDesign) -> tuple:
+    """Return the target kernel's design arguments, built once per design (cached on it)."""
+    cached = design._cache.get("inverse_target_args")
+    if cached is None:
+        cached = (
+            float(design.disk_to_joint_m),
+            float(design.joint_to_disk_m),
+            np.ascontiguousarray(body_masses(design), dtype=float),
+            np.ascontiguousarray(design.arrays.disk_com_offset_m, dtype=float),
+            np.ascontiguousarray(segment_end_disks(design), dtype=np.int64),
+        )
+        design._cache["inverse_target_args"] = cached
+    return cached
+
+
 def _values_and_jacobian(design, target, q, jacobian):
     kind = target.kind
     code = {"tip": KIND_TIP, "com": KIND_COM, "base_moment": KIND_COM}.get(kind, KIND_ENDS)
-    arr = design.arrays
+    d2j, j2d, masses, offsets, ends = _kernel_args(design)
     h, jac = target_kernel(
         np.ascontiguousarray(q, dtype=float),
-        design.disk_to_joint_m,
-        design.joint_to_disk_m,
+        d2j,
+        j2d,
         code,
         target.tip_axis is not None,
-        body_masses(design),
-        arr.disk_com_offset_m,
-        segment_end_disks(design),
+        masses,
+        offsets,
+        ends,
     )
     if kind == "base_moment":  # M_y = -W com_z, M_z = W com_y
         weight = design.total_mass_kg * design.gravity_m_s2
