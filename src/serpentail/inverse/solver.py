@@ -17,11 +17,13 @@ point this search finds.  A step is scaled to move no joint more than
 
 The commands are then read off ``q``: a cable with positive tension is commanded to its
 path length ``L_c(q)``, a cable with zero tension to ``L_c(q) + SLACK_MARGIN_M``.  The
-answer is re-verified by :func:`serpentail.solve_statics` from ``q`` (certified, stable);
-if the verified equilibrium misses the target, Gauss-Newton steps on the commands with
-:func:`.sensitivity.command_sensitivity` correct it.  Then ``reached_cold`` is decided
-by a cold solve, and with ``prefer_cold`` a pre-tensioned member of the family is tried
-when the least-tension one is not reached cold.
+answer is re-verified by :func:`serpentail.solve_statics` (certified, stable): a cold
+solve of the commands, which is the verification when it reaches ``q`` (``reached_cold``),
+else a solve from ``q``; if the verified equilibrium misses the target, Gauss-Newton
+steps on the commands with :func:`.sensitivity.command_sensitivity` correct it (and a
+cold solve of the corrected commands decides ``reached_cold``).  With ``prefer_cold`` a
+pre-tensioned member of the family is tried when the least-tension one is not reached
+cold.  A solve warm-started from an ``ok`` answer first tries :func:`_warm_step`.
 """
 
 from __future__ import annotations
@@ -440,13 +442,36 @@ def _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m,
     slack = (t <= 0.0) if lo_n == 0.0 else np.zeros(design.n_cables, dtype=bool)
     lengths = cable_lengths(design, q)
     cmd = symmetric_commands(design, target, q, lengths + np.where(slack, SLACK_MARGIN_M, 0.0))
-    eq = solve_statics(design, cmd, initial=q, tolerances=tol)
-    if planned <= tolerance_m:
-        eq, cmd = _polish(design, target, eq, cmd, tolerance_m, tol)
     cold = solve_statics(design, cmd, tolerances=tol)
-    reached_cold = bool(cold.success and np.max(np.abs(cold.q - eq.q)) <= REACHED_COLD_TOL_RAD)
+    reached_cold = bool(cold.success and np.max(np.abs(cold.q - q)) <= REACHED_COLD_TOL_RAD)
+    # a cold solve that reaches the planned point verifies it (one solve instead of two)
+    # (not for a target that is its own mirror image: the solve from the symmetrised q
+    # keeps the symmetry exact)
+    if reached_cold and not _self_mirror(design, target):
+        eq = cold
+    else:
+        eq = solve_statics(design, cmd, initial=q, tolerances=tol)
+    if planned <= tolerance_m:
+        polished, new = _polish(design, target, eq, cmd, tolerance_m, tol)
+        if polished is not eq:
+            eq, cmd = polished, new
+            cold = solve_statics(design, cmd, tolerances=tol)
+            reached_cold = bool(
+                cold.success and np.max(np.abs(cold.q - eq.q)) <= REACHED_COLD_TOL_RAD
+            )
     return verdict(
         design, target, eq, cmd, planned, at_bound, grad, lo_n, hi_n, tolerance_m, reached_cold, it
+    )
+
+
+def _self_mirror(design, target) -> bool:
+    """Whether a mirror of the design leaves the target unchanged (docs/model.md)."""
+    from ..statics.symmetry import design_mirrors
+    from .symmetric import SYMMETRIC_TARGET_TOL, mirror_target_value
+
+    return any(
+        np.max(np.abs(mirror_target_value(target, m) - target.value)) <= SYMMETRIC_TARGET_TOL
+        for m in design_mirrors(design)
     )
 
 
@@ -465,9 +490,6 @@ def _warm_step(design, target, prev, lo_n, hi_n, tolerance_m, tol, prefer_cold):
     otherwise, and for targets that are their own mirror image: the caller then runs
     the full solve from ``prev``.
     """
-    from ..statics.symmetry import design_mirrors
-    from .symmetric import SYMMETRIC_TARGET_TOL, mirror_target_value
-
     old = prev.equilibrium
     if (
         not prev.success
@@ -476,12 +498,8 @@ def _warm_step(design, target, prev, lo_n, hi_n, tolerance_m, tol, prefer_cold):
         or old.q.shape != (design.n_joints,)
     ):
         return None
-    for mirror in design_mirrors(design):
-        if (
-            np.max(np.abs(mirror_target_value(target, mirror) - target.value))
-            <= SYMMETRIC_TARGET_TOL
-        ):
-            return None
+    if _self_mirror(design, target):
+        return None
     aim = tolerance_m * INNER_TOL_FRACTION
     eq, cmd, steps = old, np.array(prev.commanded_lengths_m, dtype=float), 0
     while True:
