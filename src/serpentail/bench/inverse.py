@@ -46,7 +46,9 @@ def time_inverse(cases: int = INVERSE_CASES, path_steps: int = PATH_STEPS) -> di
     dict
         ``cold``: per kind (``tip``, ``com``) ``median_ms``, ``p90_ms``, ``solved`` (status
         ok), ``cases``, ``reached_cold``; ``path``: ``steps``, ``seconds``,
-        ``solves_per_s``, ``solved``, ``jumps``.
+        ``solves_per_s``, ``solved``, ``jumps``; and the CPU time of this process
+        (``time.process_time``, less inflated on a shared machine than the wall time):
+        ``cpu_median_ms`` per kind, ``cpu_seconds`` and ``cpu_solves_per_s`` of the path.
     """
     from ..design.tail import TailDesign
     from ..inverse import solve_inverse, solve_inverse_path
@@ -57,17 +59,19 @@ def time_inverse(cases: int = INVERSE_CASES, path_steps: int = PATH_STEPS) -> di
     solve_inverse(design, tip_m=sources[0].tip_position_m)  # compile, fill the start cache
     out: dict = {"cold": {}}
     for kind, attr in (("tip", "tip_position_m"), ("com", "com_m")):
-        times, ok, cold = [], 0, 0
+        times, cpu, ok, cold = [], [], 0, 0
         for eq in sources:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             inv = solve_inverse(design, **{f"{kind}_m": getattr(eq, attr)})
             times.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
             ok += inv.success
             cold += inv.reached_cold
         out["cold"][kind] = {
             "cases": len(sources),
             "median_ms": float(np.median(times) * 1e3),
             "p90_ms": float(np.percentile(times, 90) * 1e3),
+            "cpu_median_ms": float(np.median(cpu) * 1e3),
             "solved": int(ok),
             "reached_cold": int(cold),
         }
@@ -81,13 +85,15 @@ def time_inverse(cases: int = INVERSE_CASES, path_steps: int = PATH_STEPS) -> di
     phi = np.arange(path_steps) * 1e-3 / PATH_RADIUS_M  # 1 mm of arc per step
     ring = np.stack([np.cos(phi), np.sin(phi), np.zeros_like(phi)], axis=1)
     steps = center + PATH_RADIUS_M * ring
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     path = solve_inverse_path(design, tip_m=steps, progress=False)
-    seconds = time.perf_counter() - t0
+    seconds, cpu_seconds = time.perf_counter() - t0, time.process_time() - c0
     out["path"] = {
         "steps": int(path_steps),
         "seconds": float(seconds),
         "solves_per_s": float(path_steps / seconds),
+        "cpu_seconds": float(cpu_seconds),
+        "cpu_solves_per_s": float(path_steps / max(cpu_seconds, 1e-9)),
         "solved": int(np.sum(path.success)),
         "jumps": int(len(path.jumps)),
     }
