@@ -476,19 +476,21 @@ def _self_mirror(design, target) -> bool:
 
 
 def _warm_step(design, target, prev, lo_n, hi_n, tolerance_m, tol, prefer_cold):
-    """Step from a verified answer by Gauss-Newton on its commands; keep it if optimal.
+    """Step from a verified answer by Gauss-Newton in its tensions; keep it if optimal.
 
-    From the commands of ``prev`` (an ``ok`` answer with the same bounds), Gauss-Newton
-    steps on the taut cables' commands with :func:`.sensitivity.command_sensitivity`,
-    each verified by :func:`serpentail.solve_statics`, until the target is met to the
-    outer iteration's aim; a slack cable is commanded :data:`SLACK_MARGIN_M` beyond its
-    path length at the iterate before the last (the last correction moves it by far less
-    than the margin).  The result is kept only if it passes the outer iteration's own
+    From ``prev`` (an ``ok`` answer with the same bounds): Gauss-Newton on the taut
+    cables' tensions (slack ones stay 0), the tail held by them
+    (:func:`.sensitivity.forced_equilibrium`, ``dq/dT``), until the target is met to the
+    outer iteration's aim.  The point is kept only if it passes the outer iteration's own
     stopping test: the least-tension program linearised there moves no tension more than
-    :data:`STEP_TOL_N` (so it is the least ``sum T^2`` member the full solve would stop
-    at), it is stable, and (with ``prefer_cold``) a cold solve reaches it.  ``None``
-    otherwise, and for targets that are their own mirror image: the caller then runs
-    the full solve from ``prev``.
+    :data:`STEP_TOL_N`, so it is the least ``sum T^2`` member the full solve would stop
+    at.  Its commands are read off as in the full solve (path lengths, slack cables
+    :data:`SLACK_MARGIN_M` longer) and verified by :func:`serpentail.solve_statics`: the
+    cold solve, when it reaches the point (``reached_cold``), else a solve from it; the
+    verified equilibrium must be certified, stable and at the target.  ``None`` when any
+    test fails (and, with ``prefer_cold``, when the cold solve does not reach it), and
+    for targets that are their own mirror image: the caller then runs the full solve
+    from ``prev``.
     """
     old = prev.equilibrium
     if (
@@ -501,35 +503,37 @@ def _warm_step(design, target, prev, lo_n, hi_n, tolerance_m, tol, prefer_cold):
     if _self_mirror(design, target):
         return None
     aim = tolerance_m * INNER_TOL_FRACTION
-    eq, cmd, steps = old, np.array(prev.commanded_lengths_m, dtype=float), 0
-    while True:
-        h, jh = target_jacobian(design, target, eq.q)
+    t = np.array(old.tensions_N, dtype=float)
+    free = t > 0.0 if lo_n == 0.0 else np.ones(design.n_cables, dtype=bool)
+    forced, steps = forced_equilibrium(design, t, old.q, old.stop_sign), 0
+    while True:  # Gauss-Newton in the taut cables' tensions, the tail held by them
+        if not forced.converged:
+            return None
+        h, jh = target_jacobian(design, target, forced.q)
         r = target.value - h
+        a = jh @ tension_sensitivity(forced)
         if np.max(np.abs(r)) <= aim:
             break
         if steps == MAX_POLISH_STEPS:
             return None
-        step = np.linalg.lstsq(jh @ command_sensitivity(design, eq), r, rcond=None)[0]
-        cmd = cmd + step
-        if lo_n == 0.0:  # slack cables: SLACK_MARGIN_M beyond the current path length
-            cmd = np.where(eq.tensions_N <= 0.0, eq.cable_lengths_m + SLACK_MARGIN_M, cmd)
-        eq = solve_statics(design, cmd, initial=eq, tolerances=tol)
-        steps += 1
-        if not (eq.success and eq.stable):
+        t = t.copy()
+        t[free] += np.linalg.lstsq(a[:, free], r, rcond=None)[0]
+        if np.any(t < lo_n) or np.any(t > hi_n):
             return None
+        forced, steps = forced_equilibrium(design, t, forced.q, forced.stop_sign), steps + 1
     lo, hi = np.full(design.n_cables, lo_n), np.full(design.n_cables, hi_n)
-    if lo_n == 0.0 and np.any(eq.tensions_N[~eq.taut] != 0.0):
-        return None
-    forced = forced_equilibrium(design, eq.tensions_N, eq.q, eq.stop_sign)
-    if not forced.converged:
-        return None
-    a = jh @ tension_sensitivity(forced)
-    x, at_bound = least_tensions(a, r + a @ eq.tensions_N, lo, hi)
-    if float(np.max(np.abs(x - eq.tensions_N))) > STEP_TOL_N:
-        return None
+    x, at_bound = least_tensions(a, r + a @ t, lo, hi)
+    if float(np.max(np.abs(x - t))) > STEP_TOL_N:
+        return None  # not the least-tension member: the full solve takes over
+    q = forced.q
+    slack = (t <= 0.0) if lo_n == 0.0 else np.zeros(design.n_cables, dtype=bool)
+    cmd = cable_lengths(design, q) + np.where(slack, SLACK_MARGIN_M, 0.0)
     cold = solve_statics(design, cmd, tolerances=tol)
-    reached_cold = bool(cold.success and np.max(np.abs(cold.q - eq.q)) <= REACHED_COLD_TOL_RAD)
+    reached_cold = bool(cold.success and np.max(np.abs(cold.q - q)) <= REACHED_COLD_TOL_RAD)
     if prefer_cold and not reached_cold:
+        return None
+    eq = cold if reached_cold else solve_statics(design, cmd, initial=q, tolerances=tol)
+    if not (eq.success and eq.stable) or np.max(point_errors(design, target, eq.q)) > aim:
         return None
     planned = float(np.max(point_errors(design, target, eq.q)))
     return verdict(
