@@ -440,7 +440,7 @@ def _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m,
     q, t = canonical_solution(design, target, forced.q, t)
     planned = float(np.max(point_errors(design, target, q)))
     slack = (t <= 0.0) if lo_n == 0.0 else np.zeros(design.n_cables, dtype=bool)
-    lengths = cable_lengths(design, q)
+    lengths = evaluate(design, q, 0).lengths_m  # the compiled L_c(q)
     cmd = symmetric_commands(design, target, q, lengths + np.where(slack, SLACK_MARGIN_M, 0.0))
     cold = solve_statics(design, cmd, tolerances=tol)
     reached_cold = bool(cold.success and np.max(np.abs(cold.q - q)) <= REACHED_COLD_TOL_RAD)
@@ -527,7 +527,8 @@ def _warm_step(design, target, prev, lo_n, hi_n, tolerance_m, tol, prefer_cold):
         return None  # not the least-tension member: the full solve takes over
     q = forced.q
     slack = (t <= 0.0) if lo_n == 0.0 else np.zeros(design.n_cables, dtype=bool)
-    cmd = cable_lengths(design, q) + np.where(slack, SLACK_MARGIN_M, 0.0)
+    lengths = evaluate(design, q, 0).lengths_m  # the compiled L_c(q)
+    cmd = lengths + np.where(slack, SLACK_MARGIN_M, 0.0)
     cold = solve_statics(design, cmd, tolerances=tol)
     reached_cold = bool(cold.success and np.max(np.abs(cold.q - q)) <= REACHED_COLD_TOL_RAD)
     if prefer_cold and not reached_cold:
