@@ -17,11 +17,13 @@ point this search finds.  A step is scaled to move no joint more than
 
 The commands are then read off ``q``: a cable with positive tension is commanded to its
 path length ``L_c(q)``, a cable with zero tension to ``L_c(q) + SLACK_MARGIN_M``.  The
-answer is re-verified by :func:`serpentail.solve_statics` from ``q`` (certified, stable);
-if the verified equilibrium misses the target, Gauss-Newton steps on the commands with
-:func:`.sensitivity.command_sensitivity` correct it.  Then ``reached_cold`` is decided
-by a cold solve, and with ``prefer_cold`` a pre-tensioned member of the family is tried
-when the least-tension one is not reached cold.
+answer is re-verified by :func:`serpentail.solve_statics` (certified, stable): a cold
+solve of the commands, which is the verification when it reaches ``q`` (``reached_cold``),
+else a solve from ``q``; if the verified equilibrium misses the target, Gauss-Newton
+steps on the commands with :func:`.sensitivity.command_sensitivity` correct it (and a
+cold solve of the corrected commands decides ``reached_cold``).  With ``prefer_cold`` a
+pre-tensioned member of the family is tried when the least-tension one is not reached
+cold.  A solve warm-started from an ``ok`` answer first tries :func:`_warm_step`.
 """
 
 from __future__ import annotations
@@ -177,8 +179,12 @@ def solve_inverse(
         bend_deg=bend_deg,
     )
     lo_n, hi_n = _check_bounds(tension_min_N, tension_max_N, tolerance_m)
-    q0, t0, sign0 = _start(design, target, initial, lo_n, hi_n)
     tol = tolerances or Tolerances()
+    if isinstance(initial, InverseResult):
+        warm = _warm_step(design, target, initial, lo_n, hi_n, tolerance_m, tol, prefer_cold)
+        if warm is not None:
+            return warm
+    q0, t0, sign0 = _start(design, target, initial, lo_n, hi_n)
     first = _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m, tol)
     if first.status == "unreachable" and initial is None:
         starts = chain(
@@ -439,15 +445,116 @@ def _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m,
     q, t = canonical_solution(design, target, forced.q, t)
     planned = float(np.max(point_errors(design, target, q)))
     slack = (t <= 0.0) if lo_n == 0.0 else np.zeros(design.n_cables, dtype=bool)
-    lengths = cable_lengths(design, q)
+    lengths = evaluate(design, q, 0).lengths_m  # the compiled L_c(q)
     cmd = symmetric_commands(design, target, q, lengths + np.where(slack, SLACK_MARGIN_M, 0.0))
-    eq = solve_statics(design, cmd, initial=q, tolerances=tol)
-    if planned <= tolerance_m:
-        eq, cmd = _polish(design, target, eq, cmd, tolerance_m, tol)
     cold = solve_statics(design, cmd, tolerances=tol)
-    reached_cold = bool(cold.success and np.max(np.abs(cold.q - eq.q)) <= REACHED_COLD_TOL_RAD)
+    reached_cold = bool(cold.success and np.max(np.abs(cold.q - q)) <= REACHED_COLD_TOL_RAD)
+    # a cold solve that reaches the planned point verifies it (one solve instead of two)
+    # (not for a target that is its own mirror image: the solve from the symmetrised q
+    # keeps the symmetry exact)
+    if reached_cold and not _self_mirror(design, target):
+        eq = cold
+    else:
+        eq = solve_statics(design, cmd, initial=q, tolerances=tol)
+    if planned <= tolerance_m:
+        polished, new = _polish(design, target, eq, cmd, tolerance_m, tol)
+        if polished is not eq:
+            eq, cmd = polished, new
+            cold = solve_statics(design, cmd, tolerances=tol)
+            reached_cold = bool(
+                cold.success and np.max(np.abs(cold.q - eq.q)) <= REACHED_COLD_TOL_RAD
+            )
     return verdict(
         design, target, eq, cmd, planned, at_bound, grad, lo_n, hi_n, tolerance_m, reached_cold, it
+    )
+
+
+def _self_mirror(design, target) -> bool:
+    """Whether a mirror of the design leaves the target unchanged (docs/model.md)."""
+    from ..statics.symmetry import design_mirrors
+    from .symmetric import SYMMETRIC_TARGET_TOL, mirror_target_value
+
+    return any(
+        np.max(np.abs(mirror_target_value(target, m) - target.value)) <= SYMMETRIC_TARGET_TOL
+        for m in design_mirrors(design)
+    )
+
+
+def _warm_step(design, target, prev, lo_n, hi_n, tolerance_m, tol, prefer_cold):
+    """Step from a verified answer by Gauss-Newton in its tensions; keep it if optimal.
+
+    From ``prev`` (an ``ok`` answer with the same bounds): Gauss-Newton on the taut
+    cables' tensions (slack ones stay 0), the tail held by them
+    (:func:`.sensitivity.forced_equilibrium`, ``dq/dT``), until the target is met to the
+    outer iteration's aim.  The point is kept only if it passes the outer iteration's own
+    stopping test: the least-tension program linearised there moves no tension more than
+    :data:`STEP_TOL_N`, so it is the least ``sum T^2`` member the full solve would stop
+    at.  Its commands are read off as in the full solve (path lengths, slack cables
+    :data:`SLACK_MARGIN_M` longer) and verified by :func:`serpentail.solve_statics`: the
+    cold solve, when it reaches the point (``reached_cold``), else a solve from it; the
+    verified equilibrium must be certified, stable and at the target.  ``None`` when any
+    test fails (and, with ``prefer_cold``, when the cold solve does not reach it), and
+    for targets that are their own mirror image: the caller then runs the full solve
+    from ``prev``.
+    """
+    old = prev.equilibrium
+    if (
+        not prev.success
+        or prev.tension_min_N != lo_n
+        or prev.tension_max_N != hi_n
+        or old.q.shape != (design.n_joints,)
+    ):
+        return None
+    if _self_mirror(design, target):
+        return None
+    aim = tolerance_m * INNER_TOL_FRACTION
+    t = np.array(old.tensions_N, dtype=float)
+    free = t > 0.0 if lo_n == 0.0 else np.ones(design.n_cables, dtype=bool)
+    forced, steps = forced_equilibrium(design, t, old.q, old.stop_sign), 0
+    while True:  # Gauss-Newton in the taut cables' tensions, the tail held by them
+        if not forced.converged:
+            return None
+        h, jh = target_jacobian(design, target, forced.q)
+        r = target.value - h
+        a = jh @ tension_sensitivity(forced)
+        if np.max(np.abs(r)) <= aim:
+            break
+        if steps == MAX_POLISH_STEPS:
+            return None
+        t = t.copy()
+        t[free] += np.linalg.lstsq(a[:, free], r, rcond=None)[0]
+        if np.any(t < lo_n) or np.any(t > hi_n):
+            return None
+        forced, steps = forced_equilibrium(design, t, forced.q, forced.stop_sign), steps + 1
+    lo, hi = np.full(design.n_cables, lo_n), np.full(design.n_cables, hi_n)
+    x, at_bound = least_tensions(a, r + a @ t, lo, hi)
+    if float(np.max(np.abs(x - t))) > STEP_TOL_N:
+        return None  # not the least-tension member: the full solve takes over
+    q = forced.q
+    slack = (t <= 0.0) if lo_n == 0.0 else np.zeros(design.n_cables, dtype=bool)
+    lengths = evaluate(design, q, 0).lengths_m  # the compiled L_c(q)
+    cmd = lengths + np.where(slack, SLACK_MARGIN_M, 0.0)
+    cold = solve_statics(design, cmd, tolerances=tol)
+    reached_cold = bool(cold.success and np.max(np.abs(cold.q - q)) <= REACHED_COLD_TOL_RAD)
+    if prefer_cold and not reached_cold:
+        return None
+    eq = cold if reached_cold else solve_statics(design, cmd, initial=q, tolerances=tol)
+    if not (eq.success and eq.stable) or np.max(point_errors(design, target, eq.q)) > aim:
+        return None
+    planned = float(np.max(point_errors(design, target, eq.q)))
+    return verdict(
+        design,
+        target,
+        eq,
+        cmd,
+        planned,
+        at_bound,
+        -a.T @ r,
+        lo_n,
+        hi_n,
+        tolerance_m,
+        reached_cold,
+        steps,
     )
 
 
