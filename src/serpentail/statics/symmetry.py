@@ -25,8 +25,9 @@ when its start did not pick a side (:func:`start_picks_no_side`: the sweep's fal
 solves, MuJoCo settling, the global search's ties).
 
 The symmetries are found numerically once per design (:func:`design_mirrors`), from the
-batched numpy references of the model layer, so the rule needs no case analysis of hole
-angles, spring anchors or masses.
+compiled energy evaluation (:func:`serpentail.kernels.energy.evaluate_kernel`, the
+counterpart of the model layer's references) at a few seeded configurations, so the rule
+needs no case analysis of hole angles, spring anchors or masses.
 """
 
 from __future__ import annotations
@@ -37,8 +38,8 @@ from functools import lru_cache
 import numpy as np
 
 from ..design.tail import TailDesign
-from ..model.cables import cable_lengths
-from ..model.potential import potential_energy
+from ..kernels import kernel_params
+from ..kernels.energy import evaluate_kernel
 
 __all__ = [
     "DIRECTION_SIGN_TOL",
@@ -71,8 +72,10 @@ SIDE_THRESHOLD_RAD = 1e-6
 #: largest one (:func:`oriented_direction`): far above round-off of an eigenvector
 #: (~1e-15), far below a component that matters.
 DIRECTION_SIGN_TOL = 1e-6
-#: Seeded sample configurations on which a candidate symmetry is tested.
-N_SAMPLES = 6
+#: Seeded sample configurations on which a candidate symmetry is tested (exact agreement
+#: to :data:`MIRROR_TOL` at random configurations is generic: a real asymmetry shows at
+#: every one of them).
+N_SAMPLES = 3
 
 
 @dataclass(frozen=True)
@@ -126,6 +129,12 @@ def _permutation(lengths: np.ndarray, mirrored: np.ndarray, scale: float) -> np.
     return perm
 
 
+def _lengths_and_energy(params, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cable lengths (K, C) [m] and energies (K,) [J] at configurations ``q`` (K, 2N)."""
+    evs = [evaluate_kernel(np.ascontiguousarray(row), params, 0) for row in q]
+    return np.array([ev.lengths_m for ev in evs]), np.array([ev.energy_J for ev in evs])
+
+
 @lru_cache(maxsize=64)
 def design_mirrors(design: TailDesign) -> tuple[Mirror, ...]:
     """Find every sign-flip symmetry of ``design``: ``gamma``, ``beta``, ``beta+gamma``.
@@ -143,19 +152,19 @@ def design_mirrors(design: TailDesign) -> tuple[Mirror, ...]:
     rng = np.random.default_rng(0)
     lim = design.joint_limit_rad
     q = rng.uniform(-lim, lim, (N_SAMPLES, design.n_joints))
-    lengths = cable_lengths(design, q)
-    energy = potential_energy(design, q)
+    params = kernel_params(design)
+    lengths, energy = _lengths_and_energy(params, q)
     scale = float(np.max(np.abs(lengths)))
     energy_scale = max(float(np.max(np.abs(energy))), 1e-300)
     found = []
     for name, signs in _candidate_signs(design.n_subsegments).items():
         if name == "beta+gamma" and found:
             break
-        mirrored_q = signs * q
-        perm = _permutation(lengths, cable_lengths(design, mirrored_q), scale)
+        mirrored_lengths, mirrored_energy = _lengths_and_energy(params, signs * q)
+        perm = _permutation(lengths, mirrored_lengths, scale)
         if perm is None:
             continue
-        d_energy = np.max(np.abs(potential_energy(design, mirrored_q) - energy))
+        d_energy = np.max(np.abs(mirrored_energy - energy))
         if d_energy <= MIRROR_TOL * energy_scale:
             found.append(Mirror(name, signs, perm))
     return tuple(found)
