@@ -52,7 +52,7 @@ import numpy as np
 
 from ..design.tail import TailDesign
 from ..errors import CommandError
-from ..kernels import blas_threads_for
+from ..kernels import LAPACK_MIN_SIZE, blas_threads_for
 from ..model.cables import check_cable_lengths
 from .active_set import Candidate, active_set_guesses, build_equilibrium, solve_active_set
 from .equilibrium import Residuals, StaticEquilibrium, Tolerances
@@ -171,7 +171,10 @@ def solve_statics(
     start = start_from(design, lcmd, initial)
     if not isinstance(max_saddle_escapes, (int, np.integer)) or max_saddle_escapes < 0:
         raise CommandError(f"max_saddle_escapes = {max_saddle_escapes!r}: must be an integer >= 0")
-    with blas_threads_for(design.n_joints):
+    # one BLAS thread at every size: below LAPACK_MIN_SIZE joints the kernels still call
+    # LAPACK for eigenvalues and SVDs, and threaded OpenBLAS on a loaded machine made a
+    # failed 30-joint Newton attempt 60 times slower (docs/performance.md)
+    with blas_threads_for(max(design.n_joints, LAPACK_MIN_SIZE + 1)):
         result = _solve_checked(design, lcmd, start, tol, require_stable, max_saddle_escapes)
         if initial is None and result.success:
             result = _canonical_result(design, lcmd, result, tol)
