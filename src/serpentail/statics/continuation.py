@@ -80,8 +80,10 @@ SKIPS, SKIP_STEP = 4, 1.0 / 64
 STEP_NEWTON_ITERATIONS = 20
 #: Newton iterations allowed in a whole step (every active-set change included).
 STEP_TOTAL_ITERATIONS = 200
-#: Newton iterations of each solve, and of the whole step, when jumping a fold.
-FOLD_NEWTON_ITERATIONS, FOLD_TOTAL_ITERATIONS = 60, 2000
+#: Newton iterations of each solve, and of the whole step, when jumping a fold (the
+#: longest jump of the general suite, ``serpentail bench --suite general``, took 652; a
+#: failed one costs the whole cap, several of them per failed step).
+FOLD_NEWTON_ITERATIONS, FOLD_TOTAL_ITERATIONS = 60, 800
 #: Step off a branch at a bifurcation, along its least-curvature direction [rad].
 BIFURCATION_STEP_RAD = 0.05
 #: A step that converges within this many Newton iterations doubles the next one.
