@@ -61,6 +61,7 @@ from .phases import (
     ESCAPE_PHASES,
     FAST_PHASES,
     LAST_RESORT_PHASES,
+    NEWTON_PHASES,
     PHASES,
     Kind,
     Outcome,
@@ -171,6 +172,10 @@ def solve_statics(
     start = start_from(design, lcmd, initial)
     if not isinstance(max_saddle_escapes, (int, np.integer)) or max_saddle_escapes < 0:
         raise CommandError(f"max_saddle_escapes = {max_saddle_escapes!r}: must be an integer >= 0")
+    if start.warm is not None and design.n_joints <= LAPACK_MIN_SIZE:
+        warm = _warm_result(design, lcmd, start, tol, require_stable)
+        if warm is not None:  # the common warm step: no BLAS limit to set (~14 us)
+            return warm
     # one BLAS thread at every size: below LAPACK_MIN_SIZE joints the kernels still call
     # LAPACK for eigenvalues and SVDs, and threaded OpenBLAS on a loaded machine made a
     # failed 30-joint Newton attempt 60 times slower (docs/performance.md)
@@ -230,15 +235,37 @@ def _fast_path(design, lcmd, start: Start, tol, require_stable) -> _FastPath:
         result, _ = build_equilibrium(design, lcmd, cand, tol, cand.nit, cand.note)
     except (np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError) as exc:
         return _FastPath(None, Outcome.failed(f"{type(exc).__name__} ({exc})"), PHASES)
-    # success means every residual is finite and within tolerance (NaN fails)
-    if (
+    if _accepted(result, require_stable):
+        return _FastPath(result, newton, ())
+    return _FastPath(None, newton, ())  # a saddle or a rejected point: the full sequence decides
+
+
+def _accepted(result: StaticEquilibrium, require_stable: bool) -> bool:
+    """Tell whether the fast path keeps ``result``: every residual finite and within tolerance."""
+    return (
         result.success
         and (result.stable or not require_stable)
         and math.isfinite(result.energy_J)
         and not math.isnan(result.stability_margin)
-    ):
-        return _FastPath(result, newton, ())
-    return _FastPath(None, newton, ())  # a saddle or a rejected point: the full sequence decides
+    )
+
+
+def _warm_result(design, lcmd, start: Start, tol, require_stable) -> StaticEquilibrium | None:
+    """Return the warm-start phase's accepted result, or None (then the whole solve runs).
+
+    Small warm steps converge in a few pure Newton steps without LAPACK, so this runs
+    before the BLAS limit of :func:`solve_statics`; what it finds is what the fast path
+    would return.
+    """
+    try:
+        outcome = walk(NEWTON_PHASES[:1], design, lcmd, start, tol)
+        if outcome.kind is not Kind.CONVERGED:
+            return None
+        cand = outcome.candidate
+        result, _ = build_equilibrium(design, lcmd, cand, tol, cand.nit, cand.note)
+    except (np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError):
+        return None
+    return result if _accepted(result, require_stable) else None
 
 
 def _local_solve(design, lcmd, start: Start, tol, fast: _FastPath | None) -> tuple[Candidate, bool]:
