@@ -12,8 +12,14 @@ import numpy as np
 from numba import njit
 
 from .energy import GRADIENT, evaluate_kernel
-from .linalg import constraint_normals_kernel, least_squares_kernel, multipliers_kernel
-from .newton import NEWTON_FAILED, NEWTON_HIT, _absmax, newton_kernel
+from .newton import (
+    NEWTON_FAILED,
+    NEWTON_HIT,
+    SET_CHANGED,
+    SET_DONE,
+    active_set_decision,
+    newton_kernel,
+)
 from .results import ActiveSetResult
 
 __all__ = ["continuation_step_kernel"]
@@ -94,7 +100,6 @@ def continuation_step_kernel(
     """
     active = active_in.copy()
     stop_sign = stop_in.copy()
-    lim = params.joint_limit_rad
     n_c, n_j = lcmd.shape[0], q.shape[0]
     nit = 0
     n_changes = 0
@@ -117,44 +122,11 @@ def continuation_step_kernel(
             stop_sign[nr.joint] = 1 if q[nr.joint] > 0 else -1
             n_changes += 1
             continue
-        key = np.empty(n_c + n_j, dtype=np.int64)
-        for c in range(n_c):
-            key[c] = 1 if active[c] else 0
-        for j in range(n_j):
-            key[n_c + j] = stop_sign[j]
-        for s in range(n_seen):
-            if np.all(seen[s] == key):
-                return ActiveSetResult(q, active, stop_sign, False, nit)  # cycling
-        if n_seen < seen.shape[0]:
-            seen[n_seen] = key
-            n_seen += 1
-        ev = evaluate_kernel(q, params, GRADIENT)
-        grad, lengths = ev.grad, ev.lengths_m
-        normals = constraint_normals_kernel(ev.jac, active, stop_sign)
-        n_a = int(np.sum(active))
-        stops = np.flatnonzero(stop_sign)
-        if normals.shape[0] > 0:
-            signed, _ = least_squares_kernel(np.ascontiguousarray(normals.T), -grad)
-            if np.min(signed) < -tol_mult:
-                lam, _ = multipliers_kernel(grad, normals)
-                bal = grad + normals.T @ lam
-                if _absmax(bal) > 0.05 * tol_eq:  # dependent normals may admit lam >= 0
-                    worst = int(np.argmin(signed))
-                    if worst < n_a:
-                        active[np.flatnonzero(active)[worst]] = False
-                    else:
-                        stop_sign[stops[worst - n_a]] = 0
-                    n_changes += 1
-                    continue
-        c_worst, excess = -1, -np.inf
-        for c in range(n_c):
-            if not active[c] and lengths[c] - lcmd[c] > excess:
-                excess, c_worst = lengths[c] - lcmd[c], c
-        if c_worst >= 0 and excess > tol_len:
-            active[c_worst] = True
+        decision, n_seen = active_set_decision(
+            q, active, stop_sign, lcmd, params, seen, n_seen, tol_eq, tol_len, tol_mult, tol_limit
+        )
+        if decision == SET_CHANGED:
             n_changes += 1
             continue
-        if _absmax(q) > lim + tol_limit:
-            return ActiveSetResult(q, active, stop_sign, False, nit)
-        return ActiveSetResult(q, active, stop_sign, True, nit)
+        return ActiveSetResult(q, active, stop_sign, decision == SET_DONE, nit)
     return ActiveSetResult(q, active, stop_sign, False, nit)

@@ -284,6 +284,84 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
     return NewtonResult(q, t_a, max_iter, NEWTON_FAILED, -1)
 
 
+#: Outcomes of :func:`active_set_decision`.
+SET_DONE, SET_CHANGED, SET_FAILED = 0, 1, 2
+
+
+@njit(cache=True)
+def active_set_decision(
+    q, active, stop_sign, lcmd, params, seen, n_seen, tol_eq, tol_len, tol_mult, tol_limit
+):
+    """Decide the active set at a converged Newton point ``q``: done, changed or failed.
+
+    The primal-dual rules of :func:`active_set_kernel`: a repeated active set fails
+    (cycling, recorded in ``seen``); a taut cable or stop with a clearly negative
+    multiplier is released; else the cable most over its command becomes taut; else the
+    point is done if it is within the joint limits.
+
+    Parameters
+    ----------
+    q : ndarray (2N,)
+        The Newton solution [rad].
+    active, stop_sign : ndarray (C,) of bool, ndarray (2N,) of int64
+        The active set, changed in place when a cable or stop is added or released.
+    lcmd : ndarray (C,)
+        Commanded lengths [m].
+    params : KernelParams
+    seen : ndarray (K, C + 2N) of int64
+        The active sets met so far (rows ``:n_seen``); the current one is added.
+    n_seen : int
+    tol_eq, tol_len, tol_mult, tol_limit : float
+        The acceptance thresholds of :class:`serpentail.Tolerances` [N m, m, -, rad].
+
+    Returns
+    -------
+    decision : int
+        :data:`SET_DONE`, :data:`SET_CHANGED` or :data:`SET_FAILED`.
+    n_seen : int
+        Rows of ``seen`` in use now.
+    """
+    n_c, n_j = lcmd.shape[0], q.shape[0]
+    key = np.empty(n_c + n_j, dtype=np.int64)
+    for c in range(n_c):
+        key[c] = 1 if active[c] else 0
+    for j in range(n_j):
+        key[n_c + j] = stop_sign[j]
+    for s in range(n_seen):
+        if np.all(seen[s] == key):
+            return SET_FAILED, n_seen  # cycling
+    if n_seen < seen.shape[0]:
+        seen[n_seen] = key
+        n_seen += 1
+    ev = evaluate_kernel(q, params, GRADIENT)
+    grad, lengths = ev.grad, ev.lengths_m
+    normals = constraint_normals_kernel(ev.jac, active, stop_sign)
+    n_a = int(np.sum(active))
+    stops = np.flatnonzero(stop_sign)
+    if normals.shape[0] > 0:
+        signed, _ = least_squares_kernel(np.ascontiguousarray(normals.T), -grad)
+        if np.min(signed) < -tol_mult:
+            lam, _ = multipliers_kernel(grad, normals)
+            bal = grad + normals.T @ lam
+            if _absmax(bal) > 0.05 * tol_eq:  # dependent normals may admit lam >= 0
+                worst = int(np.argmin(signed))
+                if worst < n_a:
+                    active[np.flatnonzero(active)[worst]] = False
+                else:
+                    stop_sign[stops[worst - n_a]] = 0
+                return SET_CHANGED, n_seen
+    c_worst, excess = -1, -np.inf
+    for c in range(n_c):
+        if not active[c] and lengths[c] - lcmd[c] > excess:
+            excess, c_worst = lengths[c] - lcmd[c], c
+    if c_worst >= 0 and excess > tol_len:
+        active[c_worst] = True
+        return SET_CHANGED, n_seen
+    if _absmax(q) > params.joint_limit_rad + tol_limit:
+        return SET_FAILED, n_seen
+    return SET_DONE, n_seen
+
+
 @njit(cache=True)
 def active_set_kernel(
     q, active_in, stop_in, lcmd, params, tol_eq, tol_len, tol_mult, tol_limit, max_changes
@@ -312,7 +390,6 @@ def active_set_kernel(
     """
     active = active_in.copy()
     stop_sign = stop_in.copy()
-    lim = params.joint_limit_rad
     n_c, n_j = lcmd.shape[0], q.shape[0]
     nit = 0
     n_changes = 0
@@ -328,46 +405,13 @@ def active_set_kernel(
             stop_sign[nr.joint] = 1 if q[nr.joint] > 0 else -1
             n_changes += 1
             continue
-        key = np.empty(n_c + n_j, dtype=np.int64)
-        for c in range(n_c):
-            key[c] = 1 if active[c] else 0
-        for j in range(n_j):
-            key[n_c + j] = stop_sign[j]
-        for s in range(n_seen):
-            if np.all(seen[s] == key):
-                return ActiveSetResult(q, active, stop_sign, False, nit)  # cycling
-        if n_seen < seen.shape[0]:
-            seen[n_seen] = key
-            n_seen += 1
-        ev = evaluate_kernel(q, params, GRADIENT)
-        grad, lengths = ev.grad, ev.lengths_m
-        normals = constraint_normals_kernel(ev.jac, active, stop_sign)
-        n_a = int(np.sum(active))
-        stops = np.flatnonzero(stop_sign)
-        if normals.shape[0] > 0:
-            signed, _ = least_squares_kernel(np.ascontiguousarray(normals.T), -grad)
-            if np.min(signed) < -tol_mult:
-                lam, _ = multipliers_kernel(grad, normals)
-                bal = grad + normals.T @ lam
-                if _absmax(bal) > 0.05 * tol_eq:  # dependent normals may admit lam >= 0
-                    worst = int(np.argmin(signed))
-                    if worst < n_a:
-                        active[np.flatnonzero(active)[worst]] = False
-                    else:
-                        stop_sign[stops[worst - n_a]] = 0
-                    n_changes += 1
-                    continue
-        c_worst, excess = -1, -np.inf
-        for c in range(n_c):
-            if not active[c] and lengths[c] - lcmd[c] > excess:
-                excess, c_worst = lengths[c] - lcmd[c], c
-        if c_worst >= 0 and excess > tol_len:
-            active[c_worst] = True
+        decision, n_seen = active_set_decision(
+            q, active, stop_sign, lcmd, params, seen, n_seen, tol_eq, tol_len, tol_mult, tol_limit
+        )
+        if decision == SET_CHANGED:
             n_changes += 1
             continue
-        if _absmax(q) > lim + tol_limit:
-            return ActiveSetResult(q, active, stop_sign, False, nit)
-        return ActiveSetResult(q, active, stop_sign, True, nit)
+        return ActiveSetResult(q, active, stop_sign, decision == SET_DONE, nit)
     return ActiveSetResult(q, active, stop_sign, False, nit)
 
 
