@@ -206,20 +206,8 @@ def continuation(
             why = "too many steps" if steps >= max_steps else "the step became too small"
             return ContinuationResult(None, s, steps, tuple(snaps), q, f"continuation: {why}")
         s_next = min(1.0, s + ds)
-        g, lengths = _problem_at(design.gravity_m_s2, slack, lcmd, s_next)
-        q_new, act_new, stops_new, ok, it = continuation_step_kernel(
-            q.copy(),
-            active.copy(),
-            stops.copy(),
-            lengths,
-            params._replace(gravity_m_s2=g),
-            tol.equilibrium_Nm,
-            tol.length_m,
-            tol.multiplier,
-            tol.limit_rad,
-            max_changes,
-            STEP_NEWTON_ITERATIONS,
-            STEP_TOTAL_ITERATIONS,
+        q_new, act_new, stops_new, ok, it = _solve_at(
+            q, active, stops, s_next, design.gravity_m_s2, slack, lcmd, params, tol, max_changes
         )
         steps += 1
         nit += int(it)
