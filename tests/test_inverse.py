@@ -83,9 +83,9 @@ def test_round_trip_tip_and_com_on_random_designs(seed):
 
 def test_held_workspace_points_are_reached():
     # Points of the workspace are held by construction (each a forward solve of a sampled
-    # command, certified stable), so none may be reported unreachable; about half of such
-    # points lie beyond a local minimum of the distance seen from the straight tail
-    # (strong bends, joints on stops), which is what the atlas starts are for.
+    # command, certified stable), so none may be reported unreachable; some of them lie
+    # beyond a local minimum of the distance seen from the straight tail (strong bends,
+    # joints on stops), which is what the atlas starts are for.
     d = st.TailDesign.paper()
     ws = st.workspace(d, samples=512, seed=3, progress=False)
     for p in ws.points_m[:: len(ws.points_m) // 8][:8]:
