@@ -1,6 +1,8 @@
-"""Compiled step of the continuation behind the solver's fallback.
+"""Compiled steps of the continuation behind the solver's fallback.
 
-:func:`continuation_step_kernel` is the primal-dual active-set loop of
+:func:`continuation_steps_kernel` runs the continuation's plain steps with their
+step-size control and snap-through records, and :func:`continuation_step_kernel`, one
+step, is the primal-dual active-set loop of
 :func:`.newton.active_set_kernel` with a cap on each Newton solve's iterations, for
 :mod:`serpentail.statics.continuation` (a warm step from the previous point of the path
 either converges in a few iterations or is halved).
@@ -20,9 +22,17 @@ from .newton import (
     active_set_decision,
     newton_kernel,
 )
+from .params import KernelParams
 from .results import ActiveSetResult
 
-__all__ = ["continuation_step_kernel"]
+__all__ = [
+    "PATH_DONE",
+    "PATH_RETRY",
+    "PATH_STEP_TOO_SMALL",
+    "PATH_TOO_MANY_STEPS",
+    "continuation_step_kernel",
+    "continuation_steps_kernel",
+]
 
 
 @njit(cache=True)
@@ -130,3 +140,135 @@ def continuation_step_kernel(
             continue
         return ActiveSetResult(q, active, stop_sign, decision == SET_DONE, nit)
     return ActiveSetResult(q, active, stop_sign, False, nit)
+
+
+#: Why :func:`continuation_steps_kernel` returned.
+PATH_DONE, PATH_TOO_MANY_STEPS, PATH_STEP_TOO_SMALL, PATH_RETRY = 0, 1, 2, 3
+
+
+@njit(cache=True)
+def _with_gravity(params, g):
+    """Return ``params`` with gravity ``g`` [m/s^2] (``_replace``, which numba lacks)."""
+    return KernelParams(
+        params.disk_to_joint_m,
+        params.joint_to_disk_m,
+        params.hole_m,
+        params.cable_mask,
+        params.spring_c0_m2,
+        params.spring_p_m2,
+        params.spring_q_m2,
+        params.stiffness_N_per_m,
+        params.preload_N,
+        params.spring_rest_length_m,
+        params.body_mass_kg,
+        params.disk_com_offset_m,
+        g,
+        params.joint_limit_rad,
+        params.spring_parent_anchor_m,
+        params.spring_child_anchor_m,
+    )
+
+
+@njit(cache=True)
+def continuation_steps_kernel(
+    state, q, active, stops, slack, lcmd, params, tols, caps, control, snaps_s, snaps_q
+):
+    """Run the plain steps of the continuation until it ends or needs a retry.
+
+    The loop of :func:`serpentail.statics.continuation.continuation` without its retry
+    (the long solve, the step off a bifurcation, the guessed active sets and the skips,
+    which stay in Python and are rare): each step solves the path's problem at
+    ``s + ds`` (gravity ``g min(1, 2 s)``, lengths reeled in from ``slack`` to ``lcmd``
+    over ``s`` in 0.5 ... 1) by :func:`continuation_step_kernel` from the last point;
+    a step that converges and moves no joint by more than ``control[2]`` (or, once
+    ``ds <= control[3]``, any converged step: a jump over a fold, recorded) is
+    accepted, and doubles the next one (up to ``control[4]``) if it took at most
+    ``caps[3]`` iterations; any other is halved.  The same arithmetic as that Python
+    loop, so the same path, without its per-step overhead.
+
+    Parameters
+    ----------
+    state : ndarray (5,)
+        ``s, ds, steps, nit, n_snaps`` (path parameter, step, steps tried, Newton
+        iterations, snap-throughs recorded); updated in place.
+    q, active, stops : ndarray (2N,), ndarray (C,) of bool, ndarray (2N,) of int64
+        The last accepted point and its active set; updated in place.
+    slack, lcmd : ndarray (C,)
+        The paid-out lengths at ``s = 0`` and the command [m].
+    params : KernelParams
+        The design, at its own gravity.
+    tols : ndarray (4,)
+        ``tol_eq, tol_len, tol_mult, tol_limit`` of :class:`serpentail.Tolerances`.
+    caps : ndarray (5,) of int64
+        Active-set changes, Newton iterations per solve and per step, the iterations
+        of an easy step, and the most steps.
+    control : ndarray (5,)
+        ``MIN_STEP, RETRY_STEP, MAX_STEP_RAD, FOLD_STEP, LARGEST_STEP``.
+    snaps_s : ndarray (K, 3)
+        Rows ``s, s_before, jump_rad`` of the snap-throughs, filled from row
+        ``state[4]`` on (``K`` at least the steps left: one snap-through a step).
+    snaps_q : ndarray (K, 2, 2N)
+        Their configurations before and after [rad].
+
+    Returns
+    -------
+    code : int
+        :data:`PATH_DONE` (``s = 1``), :data:`PATH_TOO_MANY_STEPS`,
+        :data:`PATH_STEP_TOO_SMALL` or :data:`PATH_RETRY` (a step no longer than
+        ``control[1]`` failed: the caller retries it; ``state`` counts that step).
+    """
+    s, ds = state[0], state[1]
+    steps, nit = np.int64(state[2]), np.int64(state[3])
+    n_snaps = np.int64(state[4])
+    gravity = params.gravity_m_s2
+    n_j = q.shape[0]
+    code = PATH_DONE
+    while s < 1.0:
+        if steps >= caps[4]:
+            code = PATH_TOO_MANY_STEPS
+            break
+        if ds < control[0]:
+            code = PATH_STEP_TOO_SMALL
+            break
+        s_next = min(1.0, s + ds)
+        g = gravity * min(1.0, 2.0 * s_next)
+        reel = max(0.0, 2.0 * s_next - 1.0)
+        lengths = lcmd.copy() if reel >= 1.0 else slack + reel * (lcmd - slack)
+        res = continuation_step_kernel(
+            q.copy(),
+            active.copy(),
+            stops.copy(),
+            lengths,
+            _with_gravity(params, g),
+            tols[0],
+            tols[1],
+            tols[2],
+            tols[3],
+            caps[0],
+            caps[1],
+            caps[2],
+        )
+        steps += 1
+        nit += res.nit
+        if not res.ok and ds <= control[1]:
+            code = PATH_RETRY
+            break
+        jump = 0.0
+        for j in range(n_j):
+            jump = max(jump, abs(res.q[j] - q[j]))
+        if res.ok and (jump <= control[2] or ds <= control[3]):
+            if jump > control[2]:
+                snaps_s[n_snaps, 0], snaps_s[n_snaps, 1], snaps_s[n_snaps, 2] = s_next, s, jump
+                snaps_q[n_snaps, 0, :] = q
+                snaps_q[n_snaps, 1, :] = res.q
+                n_snaps += 1
+            q[:] = res.q
+            active[:] = res.active
+            stops[:] = res.stop_sign
+            s = s_next
+            if res.nit <= caps[3]:
+                ds = min(2.0 * ds, control[4])
+        else:
+            ds *= 0.5
+    state[0], state[1], state[2], state[3], state[4] = s, ds, steps, nit, n_snaps
+    return code

@@ -21,6 +21,8 @@ cable that goes taut, releases one that goes slack, and holds or releases a join
 stop, so the events are crossed (and located to within the step) without any special
 case.  Step-size control: a step that fails, or that moves a joint by more than
 :data:`MAX_STEP_RAD`, is halved; a step that converges in a few iterations is doubled.
+A failed short step is retried (:func:`_retry`); a retry that fails too ends the
+continuation (:data:`FAILED_RETRIES`), and the solver goes on to its last resort.
 
 A fold (snap-through): when the branch ends, no step however short stays near it.  Once
 the step has shrunk below :data:`FOLD_STEP`, a step that converges far away (the warm
@@ -41,7 +43,14 @@ import numpy as np
 from ..design.tail import TailDesign
 from ..kernels import kernel_params
 from ..kernels.check import finish_kernel
-from ..kernels.continuation import continuation_step_kernel
+from ..kernels.continuation import (
+    PATH_DONE,
+    PATH_RETRY,
+    PATH_STEP_TOO_SMALL,
+    PATH_TOO_MANY_STEPS,
+    continuation_step_kernel,
+    continuation_steps_kernel,
+)
 from ..kernels.energy import evaluate_kernel
 from ..kernels.newton import guess_active_set_kernel
 from ..model.cables import straight_cable_lengths
@@ -49,6 +58,7 @@ from .active_set import ACTIVE_LENGTH_M, ACTIVE_LIMIT_RAD, Candidate
 from .equilibrium import Tolerances
 
 __all__ = [
+    "FAILED_RETRIES",
     "FOLD_STEP",
     "MAX_STEP_RAD",
     "MAX_STEPS",
@@ -76,6 +86,13 @@ FIRST_STEP, LARGEST_STEP = 0.25, 0.5
 RETRY_STEP = 1.0 / 4096
 #: Skips over a degenerate event, and their length in path parameter.
 SKIPS, SKIP_STEP = 4, 1.0 / 64
+#: Failed retries after which the continuation gives up.  Each retry already tries the
+#: long solve of a jump, the step off a bifurcation, the active sets read off the last
+#: point and the skips beyond it; a shorter step from (nearly) the same point repeats
+#: the same problems (the skips exactly), and over the general suite (``serpentail bench
+#: --suite general``) no continuation that failed a retry ever reached the command,
+#: while each failed retry cost up to 0.7 s (docs/performance.md, "General designs").
+FAILED_RETRIES = 1
 #: Newton iterations allowed in each solve of a step.
 STEP_NEWTON_ITERATIONS = 20
 #: Newton iterations allowed in a whole step (every active-set change included).
@@ -199,38 +216,59 @@ def continuation(
     active = np.zeros(n_c, dtype=np.bool_)
     stops = np.zeros(n_j, dtype=np.int64)
     max_changes = 4 * (n_c + n_j)
-    s, ds, nit, steps = 0.0, FIRST_STEP, 0, 0
-    snaps: list[SnapThrough] = []
-    while s < 1.0:
-        if steps >= max_steps or ds < MIN_STEP:
-            why = "too many steps" if steps >= max_steps else "the step became too small"
-            return ContinuationResult(None, s, steps, tuple(snaps), q, f"continuation: {why}")
-        s_next = min(1.0, s + ds)
-        q_new, act_new, stops_new, ok, it = _solve_at(
-            q, active, stops, s_next, design.gravity_m_s2, slack, lcmd, params, tol, max_changes
+    # s, ds, steps, nit, snap-throughs: the compiled loop's state
+    state = np.array([0.0, FIRST_STEP, 0.0, 0.0, 0.0])
+    tols = np.array([tol.equilibrium_Nm, tol.length_m, tol.multiplier, tol.limit_rad])
+    caps = np.array(
+        [max_changes, STEP_NEWTON_ITERATIONS, STEP_TOTAL_ITERATIONS, EASY_ITERATIONS, max_steps],
+        dtype=np.int64,
+    )
+    control = np.array([MIN_STEP, RETRY_STEP, MAX_STEP_RAD, FOLD_STEP, LARGEST_STEP])
+    snaps_s = np.empty((max_steps, 3))
+    snaps_q = np.empty((max_steps, 2, n_j))
+    while True:
+        code = continuation_steps_kernel(
+            state, q, active, stops, slack, lcmd, params, tols, caps, control, snaps_s, snaps_q
         )
-        steps += 1
-        nit += int(it)
-        if not ok and ds <= RETRY_STEP:
-            # a degenerate event (dependent constraints at the step): the active set read
-            # off the last point, then a skip over the event
-            q_new, act_new, stops_new, ok, it, s_next = _retry(
-                q, active, stops, s, ds, design.gravity_m_s2, slack, lcmd, params, tol, max_changes
-            )
-            steps += 1
-            nit += int(it)
+        if code != PATH_RETRY:
+            break
+        # a failed short step: a degenerate event (dependent constraints at the step) or
+        # a fold; the long solve of a jump, the step off a bifurcation, the active set
+        # read off the last point, then a skip over the event (steps counted as before)
+        s, ds = float(state[0]), float(state[1])
+        q_new, act_new, stops_new, ok, it, s_next = _retry(
+            q, active, stops, s, ds, design.gravity_m_s2, slack, lcmd, params, tol, max_changes
+        )
+        state[2] += 1
+        state[3] += int(it)
+        if not ok:  # FAILED_RETRIES = 1: a failed retry ends the continuation
+            code = PATH_RETRY
+            break
         jump = float(np.max(np.abs(q_new - q))) if n_j else 0.0
-        if ok and (jump <= MAX_STEP_RAD or ds <= FOLD_STEP):
-            if jump > MAX_STEP_RAD:
-                snaps.append(SnapThrough(s_next, s, jump, q.copy(), q_new.copy()))
-            q, active, stops, s = q_new, act_new, stops_new, s_next
-            if it <= EASY_ITERATIONS:
-                ds = min(2.0 * ds, LARGEST_STEP)
-        else:
-            ds *= 0.5
+        if jump > MAX_STEP_RAD:  # ds <= RETRY_STEP < FOLD_STEP: any jump is accepted
+            k = int(state[4])
+            snaps_s[k] = s_next, s, jump
+            snaps_q[k, 0], snaps_q[k, 1] = q, q_new
+            state[4] += 1
+        q[:], active[:], stops[:] = q_new, act_new, stops_new
+        state[0] = s_next
+        if it <= EASY_ITERATIONS:
+            state[1] = min(2.0 * ds, LARGEST_STEP)
+    s, steps, nit = float(state[0]), int(state[2]), int(state[3])
+    snaps = tuple(
+        SnapThrough(float(a), float(b), float(c), snaps_q[k, 0].copy(), snaps_q[k, 1].copy())
+        for k, (a, b, c) in enumerate(snaps_s[: int(state[4])])
+    )
+    if code != PATH_DONE:
+        why = {
+            PATH_TOO_MANY_STEPS: "too many steps",
+            PATH_STEP_TOO_SMALL: "the step became too small",
+            PATH_RETRY: "no step, jump or skip leaves the end of the branch",
+        }[code]
+        return ContinuationResult(None, s, steps, snaps, q, f"continuation: {why}")
     note = f"{len(snaps)} snap-through{'s' if len(snaps) != 1 else ''}" if snaps else ""
     cand = Candidate(q, active, stops, nit, note)
-    return ContinuationResult(cand, 1.0, steps, tuple(snaps), q)
+    return ContinuationResult(cand, 1.0, steps, snaps, q)
 
 
 def _solve_at(q, active, stops, s, gravity, slack, lcmd, params, tol, max_changes, long=False):
