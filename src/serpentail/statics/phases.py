@@ -174,31 +174,6 @@ def newton_from_start(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
     return Outcome.failed("no KKT point from the active sets read off the start")
 
 
-def _newton_from_guesses(design, lcmd, start: Start, tol: Tolerances, guesses) -> Outcome:
-    """Newton from the active sets ``guesses`` (indices into :func:`active_set_guesses`)."""
-    sets = active_set_guesses(design, lcmd, start.q, pruned_first=True)
-    for k, (active, stop_sign) in enumerate(sets):
-        if k not in guesses:
-            continue
-        cand = solve_active_set(design, lcmd, start.q, active, stop_sign, tol)
-        if cand is not None:
-            return Outcome.converged(cand)
-    return Outcome.failed("no KKT point from the active sets read off the start")
-
-
-def newton_from_pruned_start(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
-    """Run Newton from the load-carrying near-active set (the fast path's first attempt)."""
-    return _newton_from_guesses(design, lcmd, start, tol, (0,))
-
-
-def newton_from_unpruned_start(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
-    """Run Newton from every near-active constraint (the fast path's last attempt).
-
-    Tried after the continuation; it fails at once when that set is the pruned one.
-    """
-    return _newton_from_guesses(design, lcmd, start, tol, (1,))
-
-
 def continuation_from_slack_straight(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
     """Phase ``"continuation"``: from the slack straight tail to the command.
 
@@ -256,17 +231,8 @@ PHASES: tuple[Phase, ...] = (
 NEWTON_PHASES: tuple[Phase, ...] = PHASES[:2]
 #: The descents with their polish, for when the Newton phases find nothing.
 DESCENT_PHASES: tuple[Phase, ...] = PHASES[2:]
-#: What a solve tries before the feasibility check: the warm start, Newton from the
-#: start's load-carrying near-active set, the continuation, then Newton from every
-#: near-active constraint (:data:`PHASES` 1 to 3 with phase 2 split in two; the second
-#: half after the continuation, since a Newton attempt that fails costs as much as a
-#: continuation: docs/performance.md, "General designs").
-FAST_PHASES: tuple[Phase, ...] = (
-    PHASES[0],
-    Phase("Newton from the start", newton_from_pruned_start, reported=False),
-    PHASES[2],
-    Phase("Newton from the start", newton_from_unpruned_start, reported=False),
-)
+#: What a cold solve tries before the feasibility check: Newton, then the continuation.
+FAST_PHASES: tuple[Phase, ...] = PHASES[:3]
 #: The last resort, after the feasibility check: the scipy descents and their polish.
 LAST_RESORT_PHASES: tuple[Phase, ...] = PHASES[3:]
 #: The phases tried from a start off a saddle (the continuation does not use the start).
