@@ -196,3 +196,20 @@ def test_antagonistic_mirror_side_survives_round_off(paper, bend_deg):
             eq = st.solve_statics(paper, nudged)
             assert eq.success and eq.stable
             np.testing.assert_allclose(eq.gamma_deg, gamma, atol=1e-6)
+
+
+def test_an_infeasible_command_ends_the_continuation_at_its_failed_retry():
+    """A command no configuration within the joint limits meets (the general suite's
+    random 108: two antagonistic cables of segment 1 both too short): no path reaches
+    it, so the continuation ends, at the first retry that fails (FAILED_RETRIES), with
+    its reason; the solve then reports the command infeasible, naming cables of segment 1."""
+    from serpentail.bench.general import general_cases
+
+    case = general_cases(109)[108]
+    assert case.name.startswith("random 108 ")
+    path = continuation(case.design, case.lengths_m, TOL)
+    assert path.candidate is None and path.s < 1.0
+    assert path.reason == "continuation: no step, jump or skip leaves the end of the branch"
+    eq = st.solve_statics(case.design, case.lengths_m)
+    assert not eq.success and eq.status == "infeasible"
+    assert eq.infeasibility.cables and all(c.startswith("1-") for c in eq.infeasibility.cables)
