@@ -23,6 +23,9 @@ case.  Step-size control: a step that fails, or that moves a joint by more than
 :data:`MAX_STEP_RAD`, is halved; a step that converges in a few iterations is doubled.
 A failed short step is retried (:func:`_retry`); a retry that fails too ends the
 continuation (:data:`FAILED_RETRIES`), and the solver goes on to its last resort.
+The plain steps and their step-size control run in one compiled loop
+(:func:`serpentail.kernels.continuation.continuation_steps_kernel`); only the retries
+come back to Python.
 
 A fold (snap-through): when the branch ends, no step however short stays near it.  Once
 the step has shrunk below :data:`FOLD_STEP`, a step that converges far away (the warm
