@@ -299,28 +299,28 @@ class TailScene:
         self._batch("/tail/joints", self._sphere, desc.joint_center_m, identity, joint_colors)
 
     def _draw_cables(self, desc: SceneDescription) -> None:
-        taut_segments, taut_colors, slack_segments = [], [], []
+        """Draw every cable in one line node (one draw call for all of them).
+
+        Taut cables are solid in their tension's colour, slack ones grey dashes; both
+        have the same thickness, so a single node holds them.
+        """
+        segments, colors = [], []
         for c, points in enumerate(desc.cable_polylines_m):
             if desc.taut[c]:
                 seg = polyline_segments(points)
                 color = tension_colors(desc.tensions_N[c], desc.tension_scale_N)
-                taut_segments.append(seg)
-                taut_colors.append(np.broadcast_to(color, seg.shape))
             else:
-                slack_segments.append(dashes(points, self.dash_m, self.gap_m))
-        for name, segs, colors in (
-            ("/tail/cables/taut", taut_segments, taut_colors),
-            ("/tail/cables/slack", slack_segments, None),
-        ):
-            points = np.concatenate(segs) if segs else np.zeros((0, 2, 3))
-            visible = len(points) > 0
-            if not visible:  # viser needs one segment: drawn hidden
-                points, color = np.zeros((1, 2, 3)), SLACK_COLOR
-            elif colors is None:
-                color = SLACK_COLOR
-            else:
-                color = np.concatenate(colors)
-            self._lines(name, points, color, self.line_m, visible)
+                seg = dashes(points, self.dash_m, self.gap_m)
+                color = np.asarray(SLACK_COLOR, dtype=float)
+            segments.append(seg)
+            colors.append(np.broadcast_to(color, seg.shape))
+        points = np.concatenate(segments) if segments else np.zeros((0, 2, 3))
+        visible = len(points) > 0
+        if visible:
+            color = np.concatenate(colors)
+        else:  # viser needs one segment: drawn hidden
+            points, color = np.zeros((1, 2, 3)), SLACK_COLOR
+        self._lines("/tail/cables", points, color, self.line_m, visible)
 
     def _draw_loads(self, desc: SceneDescription) -> None:
         scene = self.server.scene
