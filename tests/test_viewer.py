@@ -88,16 +88,34 @@ READ_TABLE = """() => {
 #: Timestamps in the page: the key press, the first DOM change that shows the wanted
 #: text, and the next animation frame after it (the scene drawn with the new nodes).
 PROBE = """() => {
-  window.__probe = {want: null, t0: null, t1: null, frame: null};
+  window.__probe = {want: null, t0: null, t1: null, frame: null, arrived: null};
   document.addEventListener('keydown', () => { window.__probe.t0 = performance.now(); }, true);
   new MutationObserver(() => {
     const p = window.__probe;
     if (p.want !== null && p.t1 === null && document.body.textContent.includes(p.want)) {
       p.t1 = performance.now();
+      p.arrived = window.__batches.filter(t => t >= p.t0 && t <= p.t1).pop() ?? null;
       requestAnimationFrame(() => { p.frame = performance.now(); });
     }
   }).observe(document.body, {subtree: true, childList: true, characterData: true});
 }"""
+
+#: Arm the probe for the next key press: the text it waits for, the times cleared.
+RESET = "w => Object.assign(window.__probe, {want: w, t1: null, frame: null, arrived: null})"
+
+#: Run before the page's own scripts: the time at which each batch of server messages
+#: reaches the page's main thread (viser decodes the websocket in a web worker and posts
+#: each batch to the page; this only listens to those posts).
+BATCH_CLOCK = """(() => {
+  window.__batches = [];
+  const Worker = window.Worker;
+  window.Worker = function (...args) {
+    const worker = new Worker(...args);
+    worker.addEventListener('message', () => { window.__batches.push(performance.now()); });
+    return worker;
+  };
+  window.Worker.prototype = Worker.prototype;
+})();"""
 
 
 def _canvas_std(page) -> float:
@@ -121,6 +139,7 @@ def _cli_solve_json(bend_deg: list[float]) -> dict:
 def test_viewer_in_browser(browser, viewer):
     page = browser.new_page(viewport={"width": 1280, "height": 800})
     page.set_default_timeout(TIMEOUT_MS)
+    page.add_init_script(BATCH_CLOCK)
     page.goto(viewer.url)
     page.wait_for_function(
         "() => document.body.textContent.includes('tension [N]')", timeout=TIMEOUT_MS
@@ -144,15 +163,18 @@ def test_viewer_in_browser(browser, viewer):
     slider.focus()
     page.evaluate(PROBE)
     to_text_ms, to_frame_ms, to_server_ms, server_ms, to_sent_ms = [], [], [], [], []
+    to_arrived_ms = []
     n = viewer.app.design.n_segments
     for k in range(1, N_PRESSES + 1):
         bend = [k * STEP_DEG] + [0.0] * (2 * n - 1)
         want = "--bend-deg " + " ".join(f"{v:g}" for v in bend)
-        page.evaluate("w => Object.assign(window.__probe, {want: w, t1: null, frame: null})", want)
+        page.evaluate(RESET, want)
         page.keyboard.press("ArrowRight")
         page.wait_for_function("() => window.__probe.frame !== null", timeout=TIMEOUT_MS)
         probe = page.evaluate("() => ({...window.__probe, origin: performance.timeOrigin})")
         to_text_ms.append(probe["t1"] - probe["t0"])
+        if probe["arrived"] is not None:  # the last batch before the text changed
+            to_arrived_ms.append(probe["arrived"] - probe["t0"])
         to_frame_ms.append(probe["frame"] - probe["t0"])
         started, ended = viewer.app.timings[-1]  # the server's refresh [s since the epoch]
         to_server_ms.append(started * 1e3 - probe["origin"] - probe["t0"])
@@ -196,10 +218,12 @@ def test_viewer_in_browser(browser, viewer):
         ("key press -> server has the new value", to_server_ms),
         ("server: solve, scene and panel sent", server_ms),
         ("key press -> new scene and panel sent", to_sent_ms),
+        ("key press -> new scene and panel in the page", to_arrived_ms),
         ("key press -> panel text updated in the page", to_text_ms),
         ("key press -> next frame drawn", to_frame_ms),
     ):
-        print(f"  {label:<46} median {med(values):7.1f} ms   max {max(values):7.1f} ms")
+        if values:
+            print(f"  {label:<46} median {med(values):7.1f} ms   max {max(values):7.1f} ms")
     print(f"viewer screenshot: {path}")
 
 
