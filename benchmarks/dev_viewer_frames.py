@@ -175,6 +175,7 @@ def main(argv=None) -> int:
             )
             page.wait_for_timeout(2000)
             page.get_by_role("slider").first.focus()
+            page.evaluate(FRAMES, 1e3 * args.seconds)  # untimed: the first frames warm up
             for _ in range(args.repeats):
                 for name, *values in measure_frames(page, args.seconds):
                     frames.setdefault(name, []).append(values)
