@@ -6,7 +6,8 @@ as tests/test_viewer.py does), and measures:
 
 - **frames**: the page redrawn continuously for a few seconds (viser's own
   ``requestRender`` on every animation frame), as served and with parts of the page
-  hidden in the page (the GUI panel and labels; the 3-D scene's nodes; viser's
+  hidden in the page (the GUI panel, every element but the canvas; the 3-D scene's
+  nodes, labels included, since viser draws them in WebGL; viser's
   full-screen background pass), each as wall ms per frame and CPU ms per frame of
   Chromium's GPU process (which runs SwiftShader) and renderer process;
 - **updates**: key presses on the beta_1 slider, each followed by a pause, as the CPU
@@ -66,7 +67,7 @@ SHOW = """([part, visible]) => {
 
 CONFIGS = (
     ("page as served", ()),
-    ("GUI panel and labels hidden", ("gui",)),
+    ("GUI panel hidden", ("gui",)),
     ("scene nodes hidden", ("scene",)),
     ("scene nodes and background hidden", ("scene", "background")),
 )
