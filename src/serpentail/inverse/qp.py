@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["least_tensions"]
+__all__ = ["least_tensions", "least_tensions_kernel"]
 
 #: Relative residual below which ``A x = b`` counts as met by the free tensions.
 CONSISTENT_RTOL = 1e-10
@@ -38,7 +38,7 @@ def least_tensions(
     at_bound : ndarray (C,) of int
         -1 at ``lo``, +1 at ``hi``, 0 free.
     """
-    return _least_tensions_kernel(
+    return least_tensions_kernel(
         np.ascontiguousarray(a, dtype=float),
         np.ascontiguousarray(b, dtype=float),
         np.ascontiguousarray(lo, dtype=float),
@@ -55,7 +55,8 @@ def _columns(a, idx):
 
 
 @njit(cache=True)
-def _least_tensions_kernel(a, b, lo, hi):
+def least_tensions_kernel(a, b, lo, hi):
+    """Solve the program of :func:`least_tensions`, compiled (contiguous float arrays)."""
     n = a.shape[1]
     fixed = np.zeros(n, dtype=np.int64)
     x = np.minimum(np.maximum(np.zeros(n), lo), hi)

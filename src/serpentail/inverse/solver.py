@@ -35,17 +35,18 @@ import numpy as np
 
 from ..design.tail import TailDesign
 from ..errors import CommandError
+from ..kernels import kernel_params
 from ..model.cables import cable_lengths
 from ..statics.equilibrium import StaticEquilibrium, Tolerances
 from ..statics.evaluation import evaluate
-from ..statics.kkt import constraint_normals, multipliers, reduced_hessian_margin
+from ..statics.kkt import multipliers
 from ..statics.solver import solve_statics
 from .atlas import atlas_starts
-from .qp import least_tensions
+from .outer_kernel import OuterSettings, outer_kernel, warm_kernel
 from .result import InverseResult
-from .sensitivity import command_sensitivity, forced_equilibrium, tension_sensitivity
+from .sensitivity import command_sensitivity
 from .symmetric import canonical_solution, symmetric_commands
-from .targets import Target, make_target, target_jacobian
+from .targets import Target, make_target, target_args, target_jacobian
 from .verdict import point_errors, verdict
 
 __all__ = [
@@ -80,6 +81,8 @@ MAX_STEP_RAD = 0.15
 MIN_TANGENT_FRACTION = 1e-3
 #: Gauss-Newton steps that restore the target after a step toward fewer tensions.
 RESTORE_STEPS = 4
+#: Their Levenberg-Marquardt damping, relative as below.
+RESTORE_DAMPING = 1e-9
 #: Levenberg-Marquardt damping at the start, and its floor, relative to the largest
 #: squared row norm of ``d h / d T``; and the tries per step before giving up.
 LM_DAMPING_START = 1e-3
@@ -92,6 +95,9 @@ LM_STALL_RTOL = 1e-8
 MAX_OUTER_ITERATIONS = 60
 #: Tension change below which the outer iteration has converged [N].
 STEP_TOL_N = 1e-5
+#: Forward-difference step of the descent's projected Newton step [N] (0: first-order
+#: steps only); it sets how fast the descent converges, not where it stops.
+NEWTON_FD_STEP_N = 1e-4
 #: The outer iteration aims at this fraction of ``tolerance_m``.
 INNER_TOL_FRACTION = 1e-3
 #: Gauss-Newton steps on the commands when the verified equilibrium misses the target.
@@ -307,142 +313,59 @@ def _straight_start(design: TailDesign) -> StaticEquilibrium:
     return solve_statics(design, straight_cable_lengths(design))
 
 
-def _linearised(design, target, forced):
-    """Target residual ``r`` (m,) and its derivative in the tensions ``a`` (m, C)."""
-    h, jh = target_jacobian(design, target, forced.q)
-    return target.value - h, jh @ tension_sensitivity(forced)
-
-
-def _move(design, forced, t, d, dq_dt=None):
-    """Step the tensions by ``d``, scaled to move no joint more than MAX_STEP_RAD."""
-    if dq_dt is None:
-        dq_dt = tension_sensitivity(forced)
-    move = float(np.max(np.abs(dq_dt @ d), initial=0.0))
-    scale = min(1.0, MAX_STEP_RAD / move) if move > 0 else 1.0
-    for _ in range(6):  # halve until the tail can be found at the new tensions
-        trial = forced_equilibrium(design, t + scale * d, forced.q, forced.stop_sign)
-        if trial.converged:
-            return trial, t + scale * d
-        scale *= 0.5
-    return None, t
-
-
-class _State:
-    """The outer iteration's current point: configuration, tensions, residual, stability."""
-
-    def __init__(self, design, target, forced, t):
-        self.forced, self.t = forced, t
-        self.r, self.a = _linearised(design, target, forced)
-        self.steps = 0
-        self.stable = _stable_under_commands(forced, t)
-
-
-def _stable_under_commands(forced, t) -> bool:
-    """Apply the statics' reduced-Hessian test, with the tensioned cables commanded taut."""
-    strong = STRONG_TENSION_N
-    normals = constraint_normals(
-        forced.jac, t > strong, np.where(forced.stop_reactions_Nm > strong, forced.stop_sign, 0)
-    )
-    margin, _ = reduced_hessian_margin(forced.hess, normals)
-    return bool(margin > STABILITY_MARGIN)
-
-
-def _damped_step(st: _State, lo, hi, lam: float) -> np.ndarray:
-    """Levenberg-Marquardt step: ``min |A y - r|^2 + lam |y|^2`` within the bounds.
-
-    Written as the program of :func:`.qp.least_tensions` in ``(sqrt(lam) y, e)`` with
-    ``A y + e = r``, so the bounds stay exact.
-    """
-    m, c = st.a.shape
-    root = np.sqrt(lam)
-    a_aug = np.hstack([st.a / root, np.eye(m)])
-    big = np.full(m, np.inf)
-    x, _ = least_tensions(
-        a_aug,
-        st.r,
-        np.concatenate([root * (lo - st.t), -big]),
-        np.concatenate([root * (hi - st.t), big]),
-    )
-    return x[:c] / root
-
-
-def _restore(
-    design, target, st: _State, lo, hi, aim_m, max_steps, damping=None
-) -> tuple[_State, bool]:
-    """Levenberg-Marquardt toward the target, through stable equilibria only."""
-    scale = float(np.max(np.sum(st.a**2, axis=1), initial=0.0))
-    lam = max((LM_DAMPING_START if damping is None else damping) * scale, 1e-300)
-    for _ in range(max_steps):
-        if np.max(np.abs(st.r)) <= aim_m:
-            return st, True
-        size = float(st.r @ st.r)
-        for _ in range(LM_TRIES):
-            y = _damped_step(st, lo, hi, lam)
-            forced, t = _move(design, st.forced, st.t, y)
-            trial = None if forced is None else _State(design, target, forced, t)
-            if trial is not None and (trial.stable or not st.stable) and trial.r @ trial.r < size:
-                lam = max(lam / 10.0, LM_DAMPING_MIN * scale)
-                break
-            lam *= 4.0
-        else:
-            return st, False  # no stable step lowers the distance: the nearest point found
-        trial.steps = st.steps + 1
-        stalled = float(trial.r @ trial.r) > (1.0 - LM_STALL_RTOL) * size
-        st = trial
-        if stalled and np.max(np.abs(st.r)) > aim_m:
-            return st, False  # the distance no longer falls: the nearest point found
-    return st, bool(np.max(np.abs(st.r)) <= aim_m)
-
-
 def _outer(design, target: Target, q, t, sign, lo_n, hi_n, aim_m):
     """Restore the target, then descend ``sum T^2`` along it (module docstring).
 
-    Returns ``(forced, tensions, steps, at_bound, grad)``: the last configuration, its
-    tensions, the steps taken, the bounds the last program held, and the gradient of
-    ``1/2 |r|^2`` in the tensions there (for the binding reason).
+    One call of the compiled loop (:func:`.outer_kernel.outer_kernel`).  Returns
+    ``(q, tensions, steps, at_bound, grad)``: the last configuration, its tensions, the
+    steps taken, the bounds the last program held, and the gradient of ``1/2 |r|^2`` in
+    the tensions there (for the binding reason).
     """
-    lo, hi = np.full(design.n_cables, lo_n), np.full(design.n_cables, hi_n)
-    st = _State(design, target, forced_equilibrium(design, t, q, sign), t)
-    st, ok = _restore(design, target, st, lo, hi, aim_m, MAX_OUTER_ITERATIONS)
-    at_bound = least_tensions(st.a, st.r + st.a @ st.t, lo, hi)[1]
-    if not ok:
-        return st.forced, st.t, st.steps, at_bound, -st.a.T @ st.r
-    alpha = 1.0
-    for _ in range(MAX_OUTER_ITERATIONS):
-        x, at_bound = least_tensions(st.a, st.r + st.a @ st.t, lo, hi)
-        d = x - st.t
-        if float(np.max(np.abs(d))) <= STEP_TOL_N:
-            break
-        forced, t = _move(design, st.forced, st.t, alpha * d)
-        trial, ok = (
-            (st, False)
-            if forced is None
-            else _restore(
-                design,
-                target,
-                _State(design, target, forced, t),
-                lo,
-                hi,
-                aim_m,
-                RESTORE_STEPS,
-                1e-9,
-            )
-        )
-        if ok and trial.stable and trial.t @ trial.t < st.t @ st.t:
-            trial.steps += st.steps + 1
-            st, alpha = trial, min(1.0, 2.0 * alpha)
-        else:
-            alpha *= 0.25
-            if alpha < MIN_TANGENT_FRACTION:
-                break
-    return st.forced, st.t, st.steps, at_bound, -st.a.T @ st.r
+    c = design.n_cables
+    q, t, steps, at_bound, grad = outer_kernel(
+        np.ascontiguousarray(q, dtype=float),
+        np.ascontiguousarray(t, dtype=float),
+        np.ascontiguousarray(sign, dtype=np.int64),
+        target_args(design, target),
+        kernel_params(design),
+        _settings(design),
+        np.full(c, float(lo_n)),
+        np.full(c, float(hi_n)),
+        float(aim_m),
+    )
+    return q, t, int(steps), at_bound, grad
+
+
+def _settings(design) -> OuterSettings:
+    """Return the compiled loop's constants (this module's and the forced Newton's)."""
+    from .sensitivity import FORCED_RESIDUAL_NM, MAX_NEWTON_ITERATIONS, MAX_NEWTON_STEP_RAD
+
+    return OuterSettings(
+        float(design.joint_limit_rad),
+        FORCED_RESIDUAL_NM,
+        MAX_NEWTON_STEP_RAD,
+        MAX_NEWTON_ITERATIONS,
+        MAX_STEP_RAD,
+        STRONG_TENSION_N,
+        STABILITY_MARGIN,
+        LM_DAMPING_START,
+        LM_DAMPING_MIN,
+        LM_TRIES,
+        LM_STALL_RTOL,
+        MAX_OUTER_ITERATIONS,
+        RESTORE_STEPS,
+        RESTORE_DAMPING,
+        STEP_TOL_N,
+        MIN_TANGENT_FRACTION,
+        NEWTON_FD_STEP_N,
+    )
 
 
 def _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m, tol):
     """One member of the family: the least ``sum T^2`` within the bounds, verified."""
     aim = tolerance_m * INNER_TOL_FRACTION
-    forced, t, it, at_bound, grad = _outer(design, target, q0, t0, sign0, lo_n, hi_n, aim)
-    q, t = canonical_solution(design, target, forced.q, t)
+    q, t, it, at_bound, grad = _outer(design, target, q0, t0, sign0, lo_n, hi_n, aim)
+    q, t = canonical_solution(design, target, q, t)
     planned = float(np.max(point_errors(design, target, q)))
     slack = (t <= 0.0) if lo_n == 0.0 else np.zeros(design.n_cables, dtype=bool)
     lengths = evaluate(design, q, 0).lengths_m  # the compiled L_c(q)
@@ -484,9 +407,9 @@ def _warm_step(design, target, prev, lo_n, hi_n, tolerance_m, tol, prefer_cold):
     """Step from a verified answer by Gauss-Newton in its tensions; keep it if optimal.
 
     From ``prev`` (an ``ok`` answer with the same bounds): Gauss-Newton on the taut
-    cables' tensions (slack ones stay 0), the tail held by them
-    (:func:`.sensitivity.forced_equilibrium`, ``dq/dT``), until the target is met to the
-    outer iteration's aim.  The point is kept only if it passes the outer iteration's own
+    cables' tensions (slack ones stay 0), the tail held by them (compiled:
+    :func:`.outer_kernel.warm_kernel`), until the target is met to the outer
+    iteration's aim.  The point is kept only if it passes the outer iteration's own
     stopping test: the least-tension program linearised there moves no tension more than
     :data:`STEP_TOL_N`, so it is the least ``sum T^2`` member the full solve would stop
     at.  Its commands are read off as in the full solve (path lengths, slack cables
@@ -508,29 +431,21 @@ def _warm_step(design, target, prev, lo_n, hi_n, tolerance_m, tol, prefer_cold):
     if _self_mirror(design, target):
         return None
     aim = tolerance_m * INNER_TOL_FRACTION
-    t = np.array(old.tensions_N, dtype=float)
-    free = t > 0.0 if lo_n == 0.0 else np.ones(design.n_cables, dtype=bool)
-    forced, steps = forced_equilibrium(design, t, old.q, old.stop_sign), 0
-    while True:  # Gauss-Newton in the taut cables' tensions, the tail held by them
-        if not forced.converged:
-            return None
-        h, jh = target_jacobian(design, target, forced.q)
-        r = target.value - h
-        a = jh @ tension_sensitivity(forced)
-        if np.max(np.abs(r)) <= aim:
-            break
-        if steps == MAX_POLISH_STEPS:
-            return None
-        t = t.copy()
-        t[free] += np.linalg.lstsq(a[:, free], r, rcond=None)[0]
-        if np.any(t < lo_n) or np.any(t > hi_n):
-            return None
-        forced, steps = forced_equilibrium(design, t, forced.q, forced.stop_sign), steps + 1
-    lo, hi = np.full(design.n_cables, lo_n), np.full(design.n_cables, hi_n)
-    x, at_bound = least_tensions(a, r + a @ t, lo, hi)
-    if float(np.max(np.abs(x - t))) > STEP_TOL_N:
+    c = design.n_cables
+    ok, q, t, steps, at_bound, grad = warm_kernel(
+        np.ascontiguousarray(old.q, dtype=float),
+        np.array(old.tensions_N, dtype=float),
+        np.ascontiguousarray(old.stop_sign, dtype=np.int64),
+        target_args(design, target),
+        kernel_params(design),
+        _settings(design),
+        np.full(c, float(lo_n)),
+        np.full(c, float(hi_n)),
+        float(aim),
+        MAX_POLISH_STEPS,
+    )
+    if not ok:
         return None  # not the least-tension member: the full solve takes over
-    q = forced.q
     slack = (t <= 0.0) if lo_n == 0.0 else np.zeros(design.n_cables, dtype=bool)
     lengths = evaluate(design, q, 0).lengths_m  # the compiled L_c(q)
     cmd = lengths + np.where(slack, SLACK_MARGIN_M, 0.0)
@@ -539,9 +454,9 @@ def _warm_step(design, target, prev, lo_n, hi_n, tolerance_m, tol, prefer_cold):
     if prefer_cold and not reached_cold:
         return None
     eq = cold if reached_cold else solve_statics(design, cmd, initial=q, tolerances=tol)
-    if not (eq.success and eq.stable) or np.max(point_errors(design, target, eq.q)) > aim:
+    planned = float(np.max(point_errors(design, target, eq.q))) if eq.success else np.inf
+    if not (eq.success and eq.stable) or planned > aim:
         return None
-    planned = float(np.max(point_errors(design, target, eq.q)))
     return verdict(
         design,
         target,
@@ -549,7 +464,7 @@ def _warm_step(design, target, prev, lo_n, hi_n, tolerance_m, tol, prefer_cold):
         cmd,
         planned,
         at_bound,
-        -a.T @ r,
+        grad,
         lo_n,
         hi_n,
         tolerance_m,

@@ -6,14 +6,46 @@ through the joint center ``o_m``); the COM row sums it over the bodies beyond ``
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
 from ..kernels.energy import frames_kernel
 
-__all__ = ["KIND_TIP", "KIND_COM", "KIND_ENDS", "target_kernel"]
+__all__ = ["KIND_TIP", "KIND_COM", "KIND_ENDS", "TargetArgs", "target_kernel"]
 
 KIND_TIP, KIND_COM, KIND_ENDS = 0, 1, 2
+
+
+class TargetArgs(NamedTuple):
+    """A target as the compiled loop sees it (:mod:`serpentail.inverse.target_kernel`).
+
+    Attributes
+    ----------
+    disk_to_joint_m, joint_to_disk_m : float
+    kind : int
+        ``KIND_TIP``, ``KIND_COM`` or ``KIND_ENDS``.
+    with_axis : bool
+    masses : ndarray (2N,)  [kg]
+    com_offset : ndarray (N,)  [m]
+    ends : ndarray (n_seg,) of int64
+    select : ndarray (m, m0)
+        Rows of the target: ``h = select @ h0`` of the kernel's ``h0`` (identity, or the
+        base-moment map of the COM).
+    value : ndarray (m,)
+        The target values ``p``.
+    """
+
+    disk_to_joint_m: float
+    joint_to_disk_m: float
+    kind: int
+    with_axis: bool
+    masses: np.ndarray
+    com_offset: np.ndarray
+    ends: np.ndarray
+    select: np.ndarray
+    value: np.ndarray
 
 
 @njit(cache=True)

@@ -35,9 +35,16 @@ from ..kernels.energy import frames_kernel
 from ..model.gravity import body_masses
 from ..model.kinematic_model import uniform_bend_rad
 from ..model.kinematics import forward_kinematics
-from .target_kernel import KIND_COM, KIND_ENDS, KIND_TIP, target_kernel
+from .target_kernel import KIND_COM, KIND_ENDS, KIND_TIP, TargetArgs, target_kernel
 
-__all__ = ["TARGET_KINDS", "Target", "make_target", "target_values", "target_jacobian"]
+__all__ = [
+    "TARGET_KINDS",
+    "Target",
+    "make_target",
+    "target_values",
+    "target_jacobian",
+    "target_args",
+]
 
 #: Every target kind, as ``InverseResult.target_kind`` and the CLI's ``target.kind`` name it.
 TARGET_KINDS = ("tip", "com", "base_moment", "segment_ends", "bend")
@@ -230,6 +237,34 @@ def _kernel_args(design: TailDesign) -> tuple:
     return cached
 
 
+def _moment_rows(design: TailDesign) -> np.ndarray:
+    """Return the base moment's rows from the COM's: ``M_y = -W com_z``, ``M_z = W com_y``."""
+    weight = design.total_mass_kg * design.gravity_m_s2
+    return np.array([[0.0, 0.0, -weight], [0.0, weight, 0.0]])
+
+
+def target_args(design: TailDesign, target: Target) -> TargetArgs:
+    """Return the target as the compiled outer loop takes it (``select @ h0 = h``)."""
+    kind = target.kind
+    code = {"tip": KIND_TIP, "com": KIND_COM, "base_moment": KIND_COM}.get(kind, KIND_ENDS)
+    d2j, j2d, masses, offsets, ends = _kernel_args(design)
+    if kind == "base_moment":
+        select = _moment_rows(design)
+    else:
+        select = np.eye(target.n_rows)
+    return TargetArgs(
+        d2j,
+        j2d,
+        code,
+        target.tip_axis is not None,
+        masses,
+        offsets,
+        ends,
+        np.ascontiguousarray(select, dtype=float),
+        np.ascontiguousarray(target.value, dtype=float),
+    )
+
+
 def _values_and_jacobian(design, target, q, jacobian):
     kind = target.kind
     code = {"tip": KIND_TIP, "com": KIND_COM, "base_moment": KIND_COM}.get(kind, KIND_ENDS)
@@ -245,7 +280,6 @@ def _values_and_jacobian(design, target, q, jacobian):
         ends,
     )
     if kind == "base_moment":  # M_y = -W com_z, M_z = W com_y
-        weight = design.total_mass_kg * design.gravity_m_s2
-        sel = np.array([[0.0, 0.0, -weight], [0.0, weight, 0.0]])
+        sel = _moment_rows(design)
         h, jac = sel @ h, sel @ jac
     return h, (jac if jacobian else None)
