@@ -59,7 +59,7 @@ def time_inverse(cases: int = INVERSE_CASES, path_steps: int = PATH_STEPS) -> di
     solve_inverse(design, tip_m=sources[0].tip_position_m)  # compile, fill the start cache
     out: dict = {"cold": {}}
     for kind, attr in (("tip", "tip_position_m"), ("com", "com_m")):
-        times, cpu, ok, cold = [], [], 0, 0
+        times, cpu, ok, cold, steps = [], [], 0, 0, []
         for eq in sources:
             t0, c0 = time.perf_counter(), time.process_time()
             inv = solve_inverse(design, **{f"{kind}_m": getattr(eq, attr)})
@@ -67,6 +67,7 @@ def time_inverse(cases: int = INVERSE_CASES, path_steps: int = PATH_STEPS) -> di
             cpu.append(time.process_time() - c0)
             ok += inv.success
             cold += inv.reached_cold
+            steps.append(inv.iterations)
         out["cold"][kind] = {
             "cases": len(sources),
             "median_ms": float(np.median(times) * 1e3),
@@ -74,6 +75,7 @@ def time_inverse(cases: int = INVERSE_CASES, path_steps: int = PATH_STEPS) -> di
             "cpu_median_ms": float(np.median(cpu) * 1e3),
             "solved": int(ok),
             "reached_cold": int(cold),
+            "mean_iterations": float(np.mean(steps)),
         }
     from ..model.cables import cable_lengths
     from ..model.kinematic_model import uniform_bend

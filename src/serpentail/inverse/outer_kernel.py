@@ -315,13 +315,15 @@ def outer_kernel(q0, t0, sign0, tg, params, st, lo, hi, aim):
     if not ok:
         return fr.q, t, steps, at_bound, -a.T @ r
     alpha = 1.0
+    newton = st.fd_step_N > 0.0
     for _ in range(st.max_outer):
         x, at_bound = least_tensions_kernel(a, r + a @ t, lo, hi)
         d = x - t
         if _max_abs(d) <= st.step_tol_N:
             break
-        if st.fd_step_N > 0.0:
-            d = _newton_direction(fr, t, r, a, at_bound, d, tg, params, st, lo, hi)[1]
+        used = False
+        if newton:
+            used, d = _newton_direction(fr, t, r, a, at_bound, d, tg, params, st, lo, hi)
         moved, fr2, t2 = _move(fr, t, alpha * d, params, st)
         better = False
         if moved:
@@ -336,6 +338,9 @@ def outer_kernel(q0, t0, sign0, tg, params, st, lo, hi, aim):
             fr, t, r, a, stable = fr2, t2, r2, a2, stable2
             steps += steps2 + 1
             alpha = min(1.0, 2.0 * alpha)
+            newton = st.fd_step_N > 0.0
+        elif used:
+            newton = False  # a rejected Newton step: retry the first-order one, same size
         else:
             alpha *= 0.25
             if alpha < st.min_tangent_fraction:
