@@ -14,9 +14,13 @@ import numpy as np
 from numba import njit
 
 from ..kernels.energy import evaluate_kernel, lagrangian_hessian_kernel
-from ..kernels.linalg import solve_kernel
+from ..kernels.linalg import LAPACK_MIN_SIZE, solve_kernel
 
 __all__ = ["ForcedResult", "forced_newton_kernel"]
+
+#: The relative pivot below which :func:`serpentail.kernels.linalg.solve_kernel` leaves
+#: elimination for its least-squares path (the same value).
+GAUSS_REL_PIVOT = 1e-13
 
 
 class ForcedResult(NamedTuple):
@@ -48,24 +52,78 @@ class ForcedResult(NamedTuple):
 
 
 @njit(cache=True)
+def _gauss_columns(a, b, rel_pivot, scale):
+    """Gaussian elimination with partial pivoting of ``a`` (k, k) on every column of ``b``.
+
+    The row operations of :func:`serpentail.kernels.linalg.solve_kernel`'s elimination,
+    applied to all columns at once (one factorisation), so each column's result is the
+    one that elimination gives for it.  ``ok`` is False (``x`` undefined) when a pivot is
+    at most ``rel_pivot * scale``.
+    """
+    n, ncol = b.shape
+    m = a.copy()
+    x = b.copy()
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(m[i, k]) > abs(m[p, k]):
+                p = i
+        if abs(m[p, k]) <= rel_pivot * scale:
+            return x, False
+        if p != k:
+            for j in range(n):
+                m[k, j], m[p, j] = m[p, j], m[k, j]
+            for col in range(ncol):
+                x[k, col], x[p, col] = x[p, col], x[k, col]
+        for i in range(k + 1, n):
+            f = m[i, k] / m[k, k]
+            if f != 0.0:
+                for j in range(k, n):
+                    m[i, j] -= f * m[k, j]
+                for col in range(ncol):
+                    x[i, col] -= f * x[k, col]
+    for col in range(ncol):
+        for k in range(n - 1, -1, -1):
+            s = x[k, col]
+            for j in range(k + 1, n):
+                s -= m[k, j] * x[j, col]
+            x[k, col] = s / m[k, k]
+    return x, True
+
+
+@njit(cache=True)
 def _free_solve(hess, rhs, free):
-    """Solve ``H_FF X = rhs_F`` (columns of ``rhs``) and scatter into the full rows."""
+    """Solve ``H_FF X = rhs_F`` (columns of ``rhs``) and scatter into the full rows.
+
+    One elimination for all columns (:func:`_gauss_columns`) for the small systems
+    :func:`serpentail.kernels.linalg.solve_kernel` eliminates itself; a column at a
+    time through ``solve_kernel`` (its singular and large-system paths) otherwise.
+    """
     idx = np.flatnonzero(free)
     k = idx.shape[0]
     out = np.zeros(rhs.shape)
     if k == 0:
         return out
     h = np.empty((k, k))
+    scale = 0.0
     for a in range(k):
         for b in range(k):
             h[a, b] = hess[idx[a], idx[b]]
-    for col in range(rhs.shape[1]):
-        b = np.empty(k)
-        for a in range(k):
-            b[a] = rhs[idx[a], col]
-        x = solve_kernel(h, b)
-        for a in range(k):
-            out[idx[a], col] = x[a]
+            scale = max(scale, abs(h[a, b]))
+    bs = np.empty((k, rhs.shape[1]))
+    for a in range(k):
+        for col in range(rhs.shape[1]):
+            bs[a, col] = rhs[idx[a], col]
+    ok = False
+    if k <= LAPACK_MIN_SIZE:
+        x, ok = _gauss_columns(h, bs, GAUSS_REL_PIVOT, scale)
+    if not ok:
+        x = np.empty((k, rhs.shape[1]))
+        for col in range(rhs.shape[1]):
+            x[:, col] = solve_kernel(h, np.ascontiguousarray(bs[:, col]))
+    for a in range(k):
+        for col in range(rhs.shape[1]):
+            out[idx[a], col] = x[a, col]
     return out
 
 

@@ -365,17 +365,21 @@ def _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m,
     """One member of the family: the least ``sum T^2`` within the bounds, verified."""
     aim = tolerance_m * INNER_TOL_FRACTION
     q, t, it, at_bound, grad = _outer(design, target, q0, t0, sign0, lo_n, hi_n, aim)
-    q, t = canonical_solution(design, target, q, t)
+    self_mirror = _self_mirror(design, target)
+    if self_mirror:  # (both are the identity for a target no mirror leaves unchanged)
+        q, t = canonical_solution(design, target, q, t)
     planned = float(np.max(point_errors(design, target, q)))
     slack = (t <= 0.0) if lo_n == 0.0 else np.zeros(design.n_cables, dtype=bool)
     lengths = evaluate(design, q, 0).lengths_m  # the compiled L_c(q)
-    cmd = symmetric_commands(design, target, q, lengths + np.where(slack, SLACK_MARGIN_M, 0.0))
+    cmd = lengths + np.where(slack, SLACK_MARGIN_M, 0.0)
+    if self_mirror:
+        cmd = symmetric_commands(design, target, q, cmd)
     cold = solve_statics(design, cmd, tolerances=tol)
     reached_cold = bool(cold.success and np.max(np.abs(cold.q - q)) <= REACHED_COLD_TOL_RAD)
     # a cold solve that reaches the planned point verifies it (one solve instead of two)
     # (not for a target that is its own mirror image: the solve from the symmetrised q
     # keeps the symmetry exact)
-    if reached_cold and not _self_mirror(design, target):
+    if reached_cold and not self_mirror:
         eq = cold
     else:
         eq = solve_statics(design, cmd, initial=q, tolerances=tol)
