@@ -41,13 +41,19 @@ from ..statics.equilibrium import StaticEquilibrium, Tolerances
 from ..statics.evaluation import evaluate
 from ..statics.kkt import multipliers
 from ..statics.solver import solve_statics
+from ..statics.symmetry import design_mirrors
 from .atlas import atlas_starts
 from .outer_kernel import OuterSettings, outer_kernel, warm_kernel
 from .result import InverseResult
 from .sensitivity import command_sensitivity
-from .symmetric import canonical_solution, symmetric_commands
+from .symmetric import (
+    SYMMETRIC_TARGET_TOL,
+    canonical_solution,
+    mirror_target_value,
+    symmetric_commands,
+)
 from .targets import Target, make_target, target_args, target_jacobian
-from .verdict import point_errors, verdict
+from .verdict import achieved_errors, point_errors, verdict
 
 __all__ = [
     "solve_inverse",
@@ -398,13 +404,10 @@ def _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m,
 
 def _self_mirror(design, target) -> bool:
     """Whether a mirror of the design leaves the target unchanged (docs/model.md)."""
-    from ..statics.symmetry import design_mirrors
-    from .symmetric import SYMMETRIC_TARGET_TOL, mirror_target_value
-
-    return any(
-        np.max(np.abs(mirror_target_value(target, m) - target.value)) <= SYMMETRIC_TARGET_TOL
-        for m in design_mirrors(design)
-    )
+    for m in design_mirrors(design):
+        if np.abs(mirror_target_value(target, m) - target.value).max() <= SYMMETRIC_TARGET_TOL:
+            return True
+    return False
 
 
 def _warm_step(design, target, prev, lo_n, hi_n, tolerance_m, tol, prefer_cold):
@@ -458,8 +461,11 @@ def _warm_step(design, target, prev, lo_n, hi_n, tolerance_m, tol, prefer_cold):
     if prefer_cold and not reached_cold:
         return None
     eq = cold if reached_cold else solve_statics(design, cmd, initial=q, tolerances=tol)
-    planned = float(np.max(point_errors(design, target, eq.q))) if eq.success else np.inf
-    if not (eq.success and eq.stable) or planned > aim:
+    if not (eq.success and eq.stable):
+        return None
+    achieved = achieved_errors(design, target, eq)  # (point_errors of eq.q, and the axis)
+    planned = float(np.max(achieved[1]))
+    if planned > aim:
         return None
     return verdict(
         design,
@@ -474,6 +480,7 @@ def _warm_step(design, target, prev, lo_n, hi_n, tolerance_m, tol, prefer_cold):
         tolerance_m,
         reached_cold,
         steps,
+        achieved,
     )
 
 

@@ -9,7 +9,14 @@ from ..statics.equilibrium import StaticEquilibrium
 from .result import InverseResult
 from .targets import Target, target_values
 
-__all__ = ["verdict", "point_errors", "binding_reasons", "AXIS_TOL_RAD", "BINDING_RTOL"]
+__all__ = [
+    "verdict",
+    "point_errors",
+    "achieved_errors",
+    "binding_reasons",
+    "AXIS_TOL_RAD",
+    "BINDING_RTOL",
+]
 
 #: A tip axis counts as met within this angle [rad] (about 0.006 deg).
 AXIS_TOL_RAD = 1e-4
@@ -28,7 +35,7 @@ def point_errors(design: TailDesign, target: Target, q: np.ndarray) -> np.ndarra
     return np.linalg.norm(h[: 3 * n_pts].reshape(n_pts, 3) - target.points_m, axis=1)
 
 
-def _achieved(design: TailDesign, target: Target, eq: StaticEquilibrium):
+def achieved_errors(design: TailDesign, target: Target, eq: StaticEquilibrium):
     """``(achieved_m, point_errors_m, axis_error_rad)`` of an equilibrium."""
     h = target_values(design, target, eq.q)
     if target.kind == "base_moment":
@@ -85,9 +92,13 @@ def verdict(
     tolerance_m,
     reached_cold,
     iterations,
+    achieved=None,
 ) -> InverseResult:
-    """Build the :class:`InverseResult` of a verified equilibrium (see ``InverseResult``)."""
-    achieved, errs, axis_err = _achieved(design, target, eq)
+    """Build the :class:`InverseResult` of a verified equilibrium (see ``InverseResult``).
+
+    ``achieved``: :func:`achieved_errors` of ``eq`` when the caller has it already.
+    """
+    achieved, errs, axis_err = achieved_errors(design, target, eq) if achieved is None else achieved
     error = float(np.max(errs))
     met = error <= tolerance_m and (axis_err is None or axis_err <= AXIS_TOL_RAD)
     certified = bool(eq.success and eq.stable)
