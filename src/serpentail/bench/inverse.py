@@ -38,8 +38,18 @@ def _targets(design, n: int, rng) -> list:
     return out
 
 
-def time_inverse(cases: int = INVERSE_CASES, path_steps: int = PATH_STEPS) -> dict:
+def time_inverse(
+    cases: int = INVERSE_CASES, path_steps: int = PATH_STEPS, repeats: int = 1
+) -> dict:
     """Time cold inverse solves (tip, COM) and a warm path of 1 mm tip steps.
+
+    Parameters
+    ----------
+    cases, path_steps : int
+    repeats : int
+        Solve every cold target and the path this many times and keep each one's least
+        time (wall and CPU separately): on a shared machine the least of a few runs is
+        the one least disturbed by other work.
 
     Returns
     -------
@@ -48,7 +58,8 @@ def time_inverse(cases: int = INVERSE_CASES, path_steps: int = PATH_STEPS) -> di
         ok), ``cases``, ``reached_cold``; ``path``: ``steps``, ``seconds``,
         ``solves_per_s``, ``solved``, ``jumps``; and the CPU time of this process
         (``time.process_time``, less inflated on a shared machine than the wall time):
-        ``cpu_median_ms`` per kind, ``cpu_seconds`` and ``cpu_solves_per_s`` of the path.
+        ``cpu_median_ms`` per kind, ``cpu_seconds`` and ``cpu_solves_per_s`` of the path;
+        ``repeats``.
     """
     from ..design.tail import TailDesign
     from ..inverse import solve_inverse, solve_inverse_path
@@ -61,10 +72,14 @@ def time_inverse(cases: int = INVERSE_CASES, path_steps: int = PATH_STEPS) -> di
     for kind, attr in (("tip", "tip_position_m"), ("com", "com_m")):
         times, cpu, ok, cold, steps = [], [], 0, 0, []
         for eq in sources:
-            t0, c0 = time.perf_counter(), time.process_time()
-            inv = solve_inverse(design, **{f"{kind}_m": getattr(eq, attr)})
-            times.append(time.perf_counter() - t0)
-            cpu.append(time.process_time() - c0)
+            best_wall = best_cpu = np.inf
+            for _ in range(max(1, repeats)):
+                t0, c0 = time.perf_counter(), time.process_time()
+                inv = solve_inverse(design, **{f"{kind}_m": getattr(eq, attr)})
+                best_wall = min(best_wall, time.perf_counter() - t0)
+                best_cpu = min(best_cpu, time.process_time() - c0)
+            times.append(best_wall)
+            cpu.append(best_cpu)
             ok += inv.success
             cold += inv.reached_cold
             steps.append(inv.iterations)
@@ -87,9 +102,12 @@ def time_inverse(cases: int = INVERSE_CASES, path_steps: int = PATH_STEPS) -> di
     phi = np.arange(path_steps) * 1e-3 / PATH_RADIUS_M  # 1 mm of arc per step
     ring = np.stack([np.cos(phi), np.sin(phi), np.zeros_like(phi)], axis=1)
     steps = center + PATH_RADIUS_M * ring
-    t0, c0 = time.perf_counter(), time.process_time()
-    path = solve_inverse_path(design, tip_m=steps, progress=False)
-    seconds, cpu_seconds = time.perf_counter() - t0, time.process_time() - c0
+    seconds = cpu_seconds = np.inf
+    for _ in range(max(1, repeats)):
+        t0, c0 = time.perf_counter(), time.process_time()
+        path = solve_inverse_path(design, tip_m=steps, progress=False)
+        seconds = min(seconds, time.perf_counter() - t0)
+        cpu_seconds = min(cpu_seconds, time.process_time() - c0)
     out["path"] = {
         "steps": int(path_steps),
         "seconds": float(seconds),
@@ -99,4 +117,5 @@ def time_inverse(cases: int = INVERSE_CASES, path_steps: int = PATH_STEPS) -> di
         "solved": int(np.sum(path.success)),
         "jumps": int(len(path.jumps)),
     }
+    out["repeats"] = int(max(1, repeats))
     return out
