@@ -67,7 +67,9 @@ def time_inverse(
     design = TailDesign.paper()
     rng = np.random.default_rng(13)
     sources = _targets(design, cases, rng)
-    solve_inverse(design, tip_m=sources[0].tip_position_m)  # compile, fill the start cache
+    first = solve_inverse(design, tip_m=sources[0].tip_position_m)  # compile, fill the cache
+    # and one warm step, so that the path does not time loading the warm step's kernel
+    solve_inverse(design, tip_m=sources[0].tip_position_m + [0.0, 1e-3, 0.0], initial=first)
     out: dict = {"cold": {}}
     for kind, attr in (("tip", "tip_position_m"), ("com", "com_m")):
         times, cpu, ok, cold, steps = [], [], 0, 0, []
