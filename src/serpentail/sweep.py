@@ -35,7 +35,7 @@ from .kernels import Loads, blas_threads_for, kernel_params
 from .kernels.sweep import warm_sweep_kernel
 from .model.kinematics import split_angles
 from .progress import Progress
-from .statics.equilibrium import StaticEquilibrium, Tolerances
+from .statics.equilibrium import Residuals, StaticEquilibrium, Tolerances
 from .statics.kkt import TENSION_RULES
 from .statics.solver import solve_statics
 from .statics.symmetry import (
@@ -45,7 +45,6 @@ from .statics.symmetry import (
     design_mirrors,
     start_picks_no_side,
 )
-from .statics.verification import equilibrium_from_check
 
 __all__ = ["SweepResult", "sweep", "METHODS", "PLANAR_TOL_DEG"]
 
@@ -56,6 +55,8 @@ PLANAR_TOL_DEG = 1e-6
 #: A re-solve from the mirror image of a step's answer must end within this of that
 #: image (max-norm) [rad] to replace it (the solver's accuracy is ~1e-10 rad).
 MIRROR_RESOLVE_TOL_RAD = 1e-6
+#: The load fields of a result, in the order of :class:`serpentail.kernels.Loads`.
+_LOAD_FIELDS = Loads._fields
 #: Sweeps with at least this many steps show a progress bar (on a terminal).
 PROGRESS_MIN_STEPS = 20
 
@@ -279,25 +280,82 @@ def _warm_batch(design_list, lengths, start, previous, tolerances) -> list[Stati
             tols,
             4 * (design.n_cables + design.n_joints),
         )
+    return _batch_results(design, lcmds[:done], steps, done, tol)
+
+
+def _batch_results(design, lcmds, steps, done: int, tol: Tolerances) -> list[StaticEquilibrium]:
+    """Build the results of the first ``done`` steps of a warm sweep kernel's output.
+
+    The fields of :func:`serpentail.statics.verification.equilibrium_from_check`, each
+    step's arrays a row of the kernel's (fresh) arrays, the verdict re-read from the
+    residuals against ``tol`` for the whole batch at once; the results up to the first
+    step that is not a verified stable equilibrium (the kernel stops before one).
+    """
+    if done == 0:
+        return []
+    rows = slice(0, done)
+    res = np.asarray(steps.residuals[rows], dtype=float)
+    limits = [tol.equilibrium_Nm, tol.length_m, tol.length_m, tol.multiplier, tol.multiplier]
+    passed = np.all(res <= np.array([*limits, tol.limit_rad]), axis=1).tolist()
+    margins = steps.margin[rows].tolist()
+    columns = zip(
+        np.array(lcmds[rows], dtype=float),  # one copy: the caller's commands may change
+        steps.q[rows],
+        steps.lengths_m[rows],
+        steps.tensions_N[rows],
+        steps.taut[rows],
+        steps.stop_sign[rows],
+        steps.reactions_Nm[rows],
+        steps.energy_J[rows].tolist(),
+        res.tolist(),
+        steps.nit[rows].tolist(),
+        steps.rule[rows].tolist(),
+        *(field[rows] for field in steps.loads),
+        strict=True,
+    )
     batch = []
-    for i in range(done):
-        result = equilibrium_from_check(
-            design,
-            lcmds[i],
-            steps.q[i],
-            steps.lengths_m[i],
-            steps.energy_J[i],
-            steps.tensions_N[i],
-            steps.taut[i],
-            steps.stop_sign[i],
-            steps.reactions_Nm[i],
-            steps.residuals[i],
-            steps.margin[i],
-            Loads._make(field[i] for field in steps.loads),
-            tol,
-            nit=int(steps.nit[i]),
-            note="converged (warm start)",
-            tension_rule=TENSION_RULES[int(steps.rule[i])],
+    for k, (
+        lcmd,
+        q,
+        lengths,
+        tensions,
+        taut,
+        stops,
+        reactions,
+        energy,
+        r,
+        nit,
+        rule,
+        *loads,
+    ) in enumerate(columns):
+        checked = Residuals(*r)
+        failures = [] if passed[k] else checked.failures(tol)
+        result = StaticEquilibrium.from_fields(
+            {
+                "design": design,
+                "q": q,
+                "commanded_lengths_m": lcmd,
+                "cable_lengths_m": lengths,
+                "tensions_N": tensions,
+                "taut": taut,
+                "stop_sign": stops,
+                "stop_reactions_Nm": reactions,
+                "energy_J": energy,
+                "stability_margin": margins[k],
+                "stable": margins[k] > tol.stability,
+                "residuals": checked,
+                **dict(zip(_LOAD_FIELDS, loads, strict=True)),
+                "nit": nit,
+                "success": not failures,
+                "message": "; ".join(failures) if failures else "converged (warm start)",
+                "tension_rule": TENSION_RULES[rule],
+                "method": "exact",
+                "status": None,
+                "hint": "",
+                "infeasibility": None,
+                "search": "local",
+                "other_equilibria": (),
+            }
         )
         if not (result.success and result.stable):  # the kernel's verdict, re-read
             break

@@ -371,13 +371,62 @@ def multipliers_kernel(grad, normals):
 
 
 @njit(cache=True)
+def _pinned_joints(normals, n):
+    """Split ``normals`` into joint pins (rows +-e_j: joint stops) and the other rows.
+
+    Returns ``(free, rows)``: the joints no pin holds, and the indices of the other rows.
+    """
+    pinned = np.zeros(n, dtype=np.bool_)
+    keep = np.ones(normals.shape[0], dtype=np.bool_)
+    for r in range(normals.shape[0]):
+        j_one, count = -1, 0
+        for j in range(n):
+            if normals[r, j] != 0.0:
+                count += 1
+                j_one = j
+        if count == 1 and abs(normals[r, j_one]) == 1.0:
+            pinned[j_one] = True
+            keep[r] = False
+    return np.flatnonzero(~pinned), np.flatnonzero(keep)
+
+
+@njit(cache=True)
 def reduced_hessian_margin_kernel(hess, normals):
     """Return the smallest eigenvalue of ``hess`` on the null space of ``normals``.
 
     With its direction (:func:`serpentail.statics.kkt.reduced_hessian_margin`); ``inf``
-    when that space is {0}.
+    when that space is {0}.  Rows that are unit vectors ``+-e_j`` (joints on a stop) pin
+    joint ``j``: the null space is then that of the other rows restricted to the free
+    joints, embedded with zeros on the pinned ones (the same space, found by a QR of the
+    cable rows alone instead of all rows: on a tail with most joints on their stops this
+    is most of the self-check's time).  Where the cable rows are not clearly independent
+    the whole matrix goes to :func:`null_space_kernel` as before.
     """
     n = hess.shape[0]
+    free, rows = _pinned_joints(normals, n)
+    nf, nr = free.shape[0], rows.shape[0]
+    if nf < n and nr < nf:
+        sub = np.empty((nr, nf))
+        for a in range(nr):
+            for b in range(nf):
+                sub[a, b] = normals[rows[a], free[b]]
+        if nr == 0:
+            zf, ok = np.eye(nf), True
+        else:
+            zf, ok = _null_space_qr(sub, nf)
+        if ok:
+            hf = np.empty((nf, nf))
+            for a in range(nf):
+                for b in range(nf):
+                    hf[a, b] = hess[free[a], free[b]]
+            reduced = zf.T @ hf @ zf
+            reduced = 0.5 * (reduced + reduced.T)
+            w, v = np.linalg.eigh(reduced)
+            vf = zf @ np.ascontiguousarray(v[:, 0])
+            direction = np.zeros(n)
+            for b in range(nf):
+                direction[free[b]] = vf[b]
+            return w[0], direction
     z = null_space_kernel(normals, n)
     if z.shape[1] == 0:
         return np.inf, np.zeros(n)

@@ -12,6 +12,7 @@ cable-length Jacobian sparse and its Hessian block-diagonal (2 x 2 per subsegmen
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -175,6 +176,15 @@ def check_cable_lengths(design: TailDesign, lengths_m) -> np.ndarray:
     CommandError
         For non-numbers, a wrong count, or a length that is not finite and > 0 m.
     """
+    if (
+        type(lengths_m) is np.ndarray
+        and lengths_m.dtype == np.float64
+        and lengths_m.shape == (design.n_cables,)
+        and lengths_m.size > 0
+        and lengths_m.min() > 0.0
+        and math.isfinite(lengths_m.max())
+    ):
+        return lengths_m  # the common case, checked in two reductions (a warm solve's ~4 us)
     try:
         lengths = np.asarray(lengths_m, dtype=float)
     except (TypeError, ValueError, OverflowError) as exc:

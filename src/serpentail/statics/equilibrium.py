@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -235,6 +235,29 @@ class StaticEquilibrium(JointAngles):
         if self.search not in ("local", "global"):
             raise ValueError(f"search = {self.search!r}: must be 'local' or 'global'")
 
+    @classmethod
+    def from_fields(cls, values: dict) -> StaticEquilibrium:
+        """Build a result from a dict holding every field, without the keyword parsing.
+
+        The same object as ``StaticEquilibrium(**values)`` (the same ``status``
+        invariant, checked by ``__post_init__``), in about a third of the time: the
+        frozen dataclass's ``__init__`` sets its 29 fields one ``object.__setattr__`` at
+        a time, which is most of the Python cost of a warm solve's result.
+
+        Raises
+        ------
+        TypeError
+            ``values`` does not name every field exactly once.
+        """
+        if values.keys() != _FIELD_NAMES:
+            missing = sorted(_FIELD_NAMES - values.keys())
+            extra = sorted(values.keys() - _FIELD_NAMES)
+            raise TypeError(f"StaticEquilibrium fields: missing {missing}, unknown {extra}")
+        obj = object.__new__(cls)
+        obj.__dict__.update(values)
+        obj.__post_init__()
+        return obj
+
     @property
     def at_limit(self) -> np.ndarray:
         """(2N,) bool: joints resting on a stop."""
@@ -298,3 +321,7 @@ class StaticEquilibrium(JointAngles):
             out["search"] = self.search
             out["other_equilibria"] = [e.to_dict() for e in self.other_equilibria]
         return out
+
+
+#: The names of :class:`StaticEquilibrium`'s fields (:meth:`StaticEquilibrium.from_fields`).
+_FIELD_NAMES = frozenset(f.name for f in fields(StaticEquilibrium))

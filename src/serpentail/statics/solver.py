@@ -81,6 +81,10 @@ SADDLE_STEP_RAD = 0.05
 MIRROR_ENERGY_TOL_REL = 1e-9
 
 
+#: The message of a result found by the warm-start phase (as :func:`walk` names it).
+_WARM_NOTE = f"converged ({NEWTON_PHASES[0].name})"
+
+
 def solve_statics(
     design: TailDesign,
     lengths_m,
@@ -255,14 +259,15 @@ def _warm_result(design, lcmd, start: Start, tol, require_stable) -> StaticEquil
 
     Small warm steps converge in a few pure Newton steps without LAPACK, so this runs
     before the BLAS limit of :func:`solve_statics`; what it finds is what the fast path
-    would return.
+    would return: the first phase of :data:`NEWTON_PHASES` (``"warm start"``), called
+    directly rather than through :func:`walk` (the same candidate, note and count).
     """
+    warm = start.warm
     try:
-        outcome = walk(NEWTON_PHASES[:1], design, lcmd, start, tol)
-        if outcome.kind is not Kind.CONVERGED:
+        cand = solve_active_set(design, lcmd, warm.q, warm.active, warm.stop_sign, tol)
+        if cand is None:
             return None
-        cand = outcome.candidate
-        result, _ = build_equilibrium(design, lcmd, cand, tol, cand.nit, cand.note)
+        result, _ = build_equilibrium(design, lcmd, cand, tol, cand.nit, _WARM_NOTE)
     except (np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError):
         return None
     return result if _accepted(result, require_stable) else None
