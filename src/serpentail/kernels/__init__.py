@@ -32,6 +32,7 @@ from .results import (
     NewtonResult,
     SweepSteps,
     UniformBend,
+    WarmStep,
     WarmSweep,
 )
 
@@ -51,6 +52,7 @@ __all__ = [
     "NewtonResult",
     "SweepSteps",
     "UniformBend",
+    "WarmStep",
     "WarmSweep",
 ]
 

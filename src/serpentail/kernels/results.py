@@ -30,6 +30,7 @@ __all__ = [
     "ActiveSetGuess",
     "UniformBend",
     "SweepSteps",
+    "WarmStep",
     "WarmSweep",
 ]
 
@@ -318,3 +319,49 @@ class WarmSweep(NamedTuple):
 
     done: int
     steps: SweepSteps
+
+
+class WarmStep(NamedTuple):
+    """One warm solve and its self-check in one call (:func:`.sweep.warm_step_kernel`).
+
+    Attributes
+    ----------
+    converged : bool
+        The active-set loop converged; when False, the fields after ``nit`` are zeros.
+    q : ndarray (2N,)
+        Joint angles [rad].
+    taut : ndarray (C,) of bool
+    stop_sign : ndarray (2N,) of int64
+    nit : int
+        Newton iterations.
+    energy_J : float
+    lengths_m : ndarray (C,)
+    tensions_N : ndarray (C,)
+    reactions_Nm : ndarray (2N,)
+        Stop reaction magnitudes [N m].
+    rule : int
+        Tension rule code.
+    residuals : ndarray (6,)
+        As :class:`CheckResult`.
+    margin : float
+        Stability margin [N m/rad^2].
+    loads_flat : ndarray (27,)
+        The fields of :class:`Loads` one after the other: ``base_force_N``,
+        ``base_moment_Nm``, ``joint1_force_N``, ``joint1_moment_Nm``, ``com_m``,
+        ``tip_position_m`` (3 each) and ``tip_rotation`` (9, row by row); one array to
+        return instead of seven (each returned array costs the caller ~0.4 us).
+    """
+
+    converged: bool
+    q: np.ndarray
+    taut: np.ndarray
+    stop_sign: np.ndarray
+    nit: int
+    energy_J: float
+    lengths_m: np.ndarray
+    tensions_N: np.ndarray
+    reactions_Nm: np.ndarray
+    rule: int
+    residuals: np.ndarray
+    margin: float
+    loads_flat: np.ndarray

@@ -5,6 +5,10 @@ active set, computes the tensions and stop reactions, and runs the full self-che
 :func:`.check.check_kernel`.  The loop stops at the first step that does not converge, or
 that is not a verified stable equilibrium, and reports how far it got; the caller solves
 that step with the full solver (descent phases, saddle escapes) and resumes from there.
+
+:func:`warm_step_kernel` is one such step on its own, for a warm ``solve_statics``: the
+active-set Newton method and the self-check in one call, so that the Python caller
+crosses into compiled code once.
 """
 
 from __future__ import annotations
@@ -14,9 +18,9 @@ from numba import njit
 
 from .check import finish_kernel
 from .newton import active_set_kernel
-from .results import Loads, SweepSteps, WarmSweep
+from .results import Loads, SweepSteps, WarmStep, WarmSweep
 
-__all__ = ["warm_sweep_kernel"]
+__all__ = ["warm_step_kernel", "warm_sweep_kernel"]
 
 
 @njit(cache=True)
@@ -124,3 +128,63 @@ def warm_sweep_kernel(q0, active0, stop0, lcmds, params, tols, max_changes):
         _store(steps, k, aset, fin)
         q, active, stop_sign = aset.q, aset.active, aset.stop_sign
     return WarmSweep(n_steps, steps)
+
+
+@njit(cache=True)
+def warm_step_kernel(q0, active0, stop0, lcmd, params, tols, max_changes):
+    """Solve ``lcmd`` from a previous solution and check the result, in one call.
+
+    :func:`.newton.active_set_kernel` from ``(q0, active0, stop0)``, then, if it
+    converged, :func:`.check.finish_kernel` (tensions, stop reactions, every residual,
+    the stability margin and the loads): what ``solve_active_set`` and
+    ``build_equilibrium`` of :mod:`serpentail.statics.active_set` compute in two calls.
+    The verdict is the caller's.
+
+    Parameters
+    ----------
+    q0, active0, stop0, params, tols, max_changes
+        As :func:`warm_sweep_kernel`.
+    lcmd : ndarray (C,)
+        Commanded lengths [m].
+
+    Returns
+    -------
+    WarmStep
+    """
+    n_c, n_j = lcmd.shape[0], q0.shape[0]
+    aset = active_set_kernel(
+        q0, active0, stop0, lcmd, params, tols[0], tols[1], tols[2], tols[3], max_changes
+    )
+    flat = np.zeros(27)
+    if not aset.ok:
+        zc, zj = np.zeros(n_c), np.zeros(n_j)
+        return WarmStep(
+            False, aset.q, aset.active, aset.stop_sign, aset.nit, 0.0, zc, zc, zj, 0,
+            np.zeros(6), 0.0, flat,
+        )  # fmt: skip
+    fin = finish_kernel(aset.q, lcmd, aset.active, aset.stop_sign, params, tols[4])
+    src = fin.loads
+    for i in range(3):
+        flat[i] = src.base_force_N[i]
+        flat[3 + i] = src.base_moment_Nm[i]
+        flat[6 + i] = src.joint1_force_N[i]
+        flat[9 + i] = src.joint1_moment_Nm[i]
+        flat[12 + i] = src.com_m[i]
+        flat[15 + i] = src.tip_position_m[i]
+        for j in range(3):
+            flat[18 + 3 * i + j] = src.tip_rotation[i, j]
+    return WarmStep(
+        True,
+        aset.q,
+        aset.active,
+        aset.stop_sign,
+        aset.nit,
+        fin.energy_J,
+        fin.lengths_m,
+        fin.tensions_N,
+        fin.reactions_Nm,
+        fin.rule,
+        fin.residuals,
+        fin.margin,
+        flat,
+    )

@@ -52,11 +52,13 @@ import numpy as np
 
 from ..design.tail import TailDesign
 from ..errors import CommandError
-from ..kernels import LAPACK_MIN_SIZE, blas_threads_for
+from ..kernels import LAPACK_MIN_SIZE, Loads, blas_threads_for, kernel_params
+from ..kernels.sweep import warm_step_kernel
 from ..model.cables import check_cable_lengths
 from .active_set import Candidate, active_set_guesses, build_equilibrium, solve_active_set
 from .equilibrium import Residuals, StaticEquilibrium, Tolerances
 from .feasibility import check_feasibility
+from .kkt import TENSION_RULES
 from .phases import (
     ESCAPE_PHASES,
     FAST_PHASES,
@@ -71,6 +73,7 @@ from .phases import (
 from .start import Start, start_from
 from .symmetry import canonical_configuration
 from .verdicts import classify, infeasible_result, require_success, singular_result
+from .verification import equilibrium_from_check
 
 __all__ = ["Tolerances", "Residuals", "StaticEquilibrium", "solve_statics", "require_success"]
 
@@ -259,17 +262,63 @@ def _warm_result(design, lcmd, start: Start, tol, require_stable) -> StaticEquil
 
     Small warm steps converge in a few pure Newton steps without LAPACK, so this runs
     before the BLAS limit of :func:`solve_statics`; what it finds is what the fast path
-    would return: the first phase of :data:`NEWTON_PHASES` (``"warm start"``), called
-    directly rather than through :func:`walk` (the same candidate, note and count).
+    would return: the first phase of :data:`NEWTON_PHASES` (``"warm start"``) and the
+    self-check of :func:`~serpentail.statics.active_set.build_equilibrium`, in one
+    compiled call (:func:`serpentail.kernels.sweep.warm_step_kernel`: the same kernels,
+    the same candidate, note and count).
     """
     warm = start.warm
     try:
-        cand = solve_active_set(design, lcmd, warm.q, warm.active, warm.stop_sign, tol)
-        if cand is None:
-            return None
-        result, _ = build_equilibrium(design, lcmd, cand, tol, cand.nit, _WARM_NOTE)
+        out = warm_step_kernel(
+            warm.q,
+            np.asarray(warm.active, dtype=np.bool_),
+            np.asarray(warm.stop_sign, dtype=np.int64),
+            np.ascontiguousarray(lcmd, dtype=float),
+            kernel_params(design),
+            np.array(
+                [
+                    tol.equilibrium_Nm,
+                    tol.length_m,
+                    tol.multiplier,
+                    tol.limit_rad,
+                    tol.strong_multiplier,
+                    tol.stability,
+                ]
+            ),
+            4 * (len(lcmd) + len(warm.q)),  # solve_active_set's default
+        )
     except (np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError):
         return None
+    if not out.converged:
+        return None
+    flat = out.loads_flat
+    loads = Loads(
+        flat[0:3],
+        flat[3:6],
+        flat[6:9],
+        flat[9:12],
+        flat[12:15],
+        flat[15:18],
+        flat[18:27].reshape(3, 3),
+    )
+    result = equilibrium_from_check(
+        design,
+        lcmd,
+        out.q,
+        out.lengths_m,
+        out.energy_J,
+        out.tensions_N,
+        out.taut,
+        out.stop_sign,
+        out.reactions_Nm,
+        out.residuals,
+        out.margin,
+        loads,
+        tol,
+        nit=out.nit,
+        note=_WARM_NOTE,
+        tension_rule=TENSION_RULES[out.rule],
+    )
     return result if _accepted(result, require_stable) else None
 
 
