@@ -181,10 +181,10 @@ def check_cable_lengths(design: TailDesign, lengths_m) -> np.ndarray:
         and lengths_m.dtype == np.float64
         and lengths_m.shape == (design.n_cables,)
         and lengths_m.size > 0
-        and lengths_m.min() > 0.0
-        and math.isfinite(lengths_m.max())
     ):
-        return lengths_m  # the common case, checked in two reductions (a warm solve's ~4 us)
+        values = lengths_m.tolist()  # the common case in Python floats: ~1 us, not ~5 us
+        if min(values) > 0.0 and math.isfinite(sum(values)):  # a NaN or inf makes the sum so
+            return lengths_m
     try:
         lengths = np.asarray(lengths_m, dtype=float)
     except (TypeError, ValueError, OverflowError) as exc:
