@@ -227,7 +227,9 @@ def test_dev_profile_times_every_kernel(dev_report):
     for label in ("cold", "warm"):
         share = kb["python_share"][label]
         assert 0 < share["kernel_us"] and 0 <= share["python_share"] <= 1
-        assert share["calls"]["newton.active_set_kernel"] >= 1  # seen through cProfile
+    # seen through cProfile: a cold solve's Newton method, a warm solve's one-call step
+    assert kb["python_share"]["cold"]["calls"]["newton.active_set_kernel"] >= 1
+    assert kb["python_share"]["warm"]["calls"]["sweep.warm_step_kernel"] >= 1
     assert "cProfile of" in rep["profile"]
 
 

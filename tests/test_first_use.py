@@ -31,6 +31,7 @@ kernels = {
     "active_set_kernel": newton.active_set_kernel,
     "finish_kernel": check.finish_kernel,
     "warm_sweep_kernel": sweep.warm_sweep_kernel,
+    "warm_step_kernel": sweep.warm_step_kernel,
 }
 print(json.dumps({k: [str(s) for s in f.signatures] for k, f in kernels.items()}))
 """
