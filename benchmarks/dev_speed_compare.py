@@ -6,9 +6,11 @@ Exports the revision with ``git archive``, then runs, ``--runs`` times and alter
 between the two trees, one fresh process per tree that times through the public API only
 (so that any revision can be measured): cold ``solve_statics`` per step of the 34 steps of
 the Section 5 studies, the warm loop ``solve_statics(..., initial=eq)`` per step over the
-parallel sweep 0 -> 30 deg in 0.1 deg steps, and ``sweep()`` per step over the same
-steps.  Each process repeats each measurement :data:`REPEATS` times and reports the
-fastest (the cost of the code, with the machine's interruptions left out); the table
+parallel sweep 0 -> 30 deg in 0.1 deg steps, ``sweep()`` per step over the same steps,
+and the warm chains of ``serpentail bench --suite general`` (its first 24 designs: per
+solve, the median over the chains of each chain's fastest of :data:`CHAIN_REPEATS`
+passes).  Each process repeats the other measurements :data:`REPEATS` times and reports
+the fastest (the cost of the code, with the machine's interruptions left out); the table
 gives the median over the processes and their range.  On a shared machine single runs
 move by tens of percent; the interleaving makes both columns see the same load.
 """
@@ -62,21 +64,46 @@ def sweep():
     return (time.perf_counter() - t) / len(lengths)
 
 
+def chains():
+    # the general suite's warm chains (serpentail bench --suite general, its first
+    # QUICK_CASES designs): per chain, the fastest of CHAIN_REPEATS passes [s a solve]
+    from serpentail.bench import general as g
+    rng = np.random.default_rng(g.GENERAL_SEED)
+    per_chain = []
+    for i in range(g.QUICK_CASES):
+        case = g.random_case(rng, i)
+        eq0 = st.solve_statics(case.design, case.lengths_m)
+        if not (eq0.success and eq0.stable):
+            continue
+        step = np.sign(st.straight_cable_lengths(case.design) - case.lengths_m) * g.CHAIN_STEP_M
+        best = np.inf
+        for _ in range(CHAIN_REPEATS):
+            prev, t = eq0, time.perf_counter()
+            for k in range(1, g.CHAIN_STEPS + 1):
+                prev = st.solve_statics(case.design, case.lengths_m + k * step, initial=prev)
+            best = min(best, (time.perf_counter() - t) / g.CHAIN_STEPS)
+        per_chain.append(best)
+    return float(np.median(per_chain))
+
+
 for f in (cold, warm, sweep):
     f()
 print(json.dumps({"cold_ms": 1e3 * min(cold() for _ in range(REPEATS)),
                   "warm_loop_ms": 1e3 * min(warm() for _ in range(REPEATS)),
-                  "sweep_step_ms": 1e3 * min(sweep() for _ in range(REPEATS))}))
+                  "sweep_step_ms": 1e3 * min(sweep() for _ in range(REPEATS)),
+                  "general_chain_ms": 1e3 * chains()}))
 """
 
 
 #: Repeats of each measurement inside one process; the process reports the fastest.
 REPEATS = 40
+#: Passes over each general-suite chain inside one process (the fastest is kept).
+CHAIN_REPEATS = 5
 
 
 def probe(src: Path) -> dict:
     env = dict(os.environ, PYTHONPATH=str(src))
-    code = PROBE.replace("REPEATS", str(REPEATS))
+    code = PROBE.replace("CHAIN_REPEATS", str(CHAIN_REPEATS)).replace("REPEATS", str(REPEATS))
     proc = subprocess.run(
         [sys.executable, "-c", code], env=env, capture_output=True, text=True, cwd=src
     )
@@ -106,7 +133,7 @@ def main() -> int:
     )
     print(f"| quantity | {args.revision} | {head} (this checkout) | ratio |")
     print("|---|---:|---:|---:|")
-    for name in ("cold_ms", "warm_loop_ms", "sweep_step_ms"):
+    for name in ("cold_ms", "warm_loop_ms", "sweep_step_ms", "general_chain_ms"):
         old = [r[name] for r in results["old"]]
         new = [r[name] for r in results["new"]]
         mo, mn = statistics.median(old), statistics.median(new)
