@@ -76,7 +76,35 @@ def blas_threads_for(n_joints: int):
     """
     if n_joints <= LAPACK_MIN_SIZE:
         return contextlib.nullcontext()
-    return _blas_controller().limit(limits=1, user_api="blas")
+    return _one_blas_thread()
+
+
+@functools.cache
+def _blas_libraries() -> tuple:
+    """Return the controllers of the loaded BLAS libraries (threadpoolctl), found once."""
+    return tuple(lc for lc in _blas_controller().lib_controllers if lc.user_api == "blas")
+
+
+@contextlib.contextmanager
+def _one_blas_thread():
+    """Limit every BLAS library to one thread, and restore each one's count after.
+
+    What ``ThreadpoolController.limit(limits=1, user_api="blas")`` does, through the
+    libraries' own ``get_num_threads`` / ``set_num_threads``, in a fraction of its time
+    (``limit`` looks every library up again on each call; ``serpentail bench`` reports
+    the cost per solve under "Scaling").
+    """
+    libs = _blas_libraries()
+    before = [lc.get_num_threads() for lc in libs]
+    try:
+        for lc, n in zip(libs, before, strict=True):
+            if n != 1:
+                lc.set_num_threads(1)
+        yield
+    finally:
+        for lc, n in zip(libs, before, strict=True):
+            if n != 1:
+                lc.set_num_threads(n)
 
 
 def compiled_on_disk() -> bool | None:
