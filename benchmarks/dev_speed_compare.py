@@ -1,6 +1,6 @@
 """Solve speed of this checkout against an earlier revision, interleaved in one run.
 
-    python benchmarks/dev_speed_compare.py 983bce6 [--runs 4]
+    python benchmarks/dev_speed_compare.py 983bce6 [--runs 4] [--cpu]
 
 Exports the revision with ``git archive``, then runs, ``--runs`` times and alternating
 between the two trees, one fresh process per tree that times through the public API only
@@ -12,7 +12,8 @@ solve, the median over the chains of each chain's fastest of :data:`CHAIN_REPEAT
 passes).  Each process repeats the other measurements :data:`REPEATS` times and reports
 the fastest (the cost of the code, with the machine's interruptions left out); the table
 gives the median over the processes and their range.  On a shared machine single runs
-move by tens of percent; the interleaving makes both columns see the same load.
+move by tens of percent; the interleaving makes both columns see the same load, and
+``--cpu`` times with the process's CPU time, which other processes inflate less.
 """
 
 from __future__ import annotations
@@ -44,24 +45,24 @@ lengths = [st.cable_lengths(d, st.uniform_bend(d, [b, b], [0, 0])) for b in bend
 
 
 def cold():
-    t = time.perf_counter()
+    t = CLOCK()
     for dd, L in cases:
         st.solve_statics(dd, L)
-    return (time.perf_counter() - t) / len(cases)
+    return (CLOCK() - t) / len(cases)
 
 
 def warm():
     eq = st.solve_statics(d, lengths[0])
-    t = time.perf_counter()
+    t = CLOCK()
     for L in lengths:
         eq = st.solve_statics(d, L, initial=eq)
-    return (time.perf_counter() - t) / len(lengths)
+    return (CLOCK() - t) / len(lengths)
 
 
 def sweep():
-    t = time.perf_counter()
+    t = CLOCK()
     st.sweep(d, lengths)
-    return (time.perf_counter() - t) / len(lengths)
+    return (CLOCK() - t) / len(lengths)
 
 
 def chains():
@@ -78,10 +79,10 @@ def chains():
         step = np.sign(st.straight_cable_lengths(case.design) - case.lengths_m) * g.CHAIN_STEP_M
         best = np.inf
         for _ in range(CHAIN_REPEATS):
-            prev, t = eq0, time.perf_counter()
+            prev, t = eq0, CLOCK()
             for k in range(1, g.CHAIN_STEPS + 1):
                 prev = st.solve_statics(case.design, case.lengths_m + k * step, initial=prev)
-            best = min(best, (time.perf_counter() - t) / g.CHAIN_STEPS)
+            best = min(best, (CLOCK() - t) / g.CHAIN_STEPS)
         per_chain.append(best)
     return float(np.median(per_chain))
 
@@ -101,9 +102,10 @@ REPEATS = 40
 CHAIN_REPEATS = 5
 
 
-def probe(src: Path) -> dict:
+def probe(src: Path, clock: str = "perf_counter") -> dict:
     env = dict(os.environ, PYTHONPATH=str(src))
     code = PROBE.replace("CHAIN_REPEATS", str(CHAIN_REPEATS)).replace("REPEATS", str(REPEATS))
+    code = code.replace("CLOCK", f"time.{clock}")
     proc = subprocess.run(
         [sys.executable, "-c", code], env=env, capture_output=True, text=True, cwd=src
     )
@@ -116,7 +118,13 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("revision", help="the earlier revision, e.g. 983bce6")
     parser.add_argument("--runs", type=int, default=4)
+    parser.add_argument(
+        "--cpu",
+        action="store_true",
+        help="time with the process's CPU time (time.process_time) instead of the wall clock",
+    )
     args = parser.parse_args()
+    clock = "process_time" if args.cpu else "perf_counter"
     head = head_revision()
     with tempfile.TemporaryDirectory() as tmp:
         trees = {"old": export(args.revision, Path(tmp)), "new": ROOT / "src"}
@@ -125,11 +133,11 @@ def main() -> int:
         results = {"old": [], "new": []}
         for _ in range(args.runs):
             for key, src in trees.items():
-                results[key].append(probe(src))
+                results[key].append(probe(src, clock))
     load = os.getloadavg()[0]
     print(
-        f"solve speed, fastest of {REPEATS} in each of {args.runs} fresh processes per tree, "
-        f"interleaved, load {load:.2f}"
+        f"solve speed ({'CPU time' if args.cpu else 'wall clock'}), fastest of {REPEATS} in "
+        f"each of {args.runs} fresh processes per tree, interleaved, load {load:.2f}"
     )
     print(f"| quantity | {args.revision} | {head} (this checkout) | ratio |")
     print("|---|---:|---:|---:|")
