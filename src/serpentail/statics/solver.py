@@ -84,6 +84,8 @@ SADDLE_STEP_RAD = 0.05
 MIRROR_ENERGY_TOL_REL = 1e-9
 
 
+#: The default acceptance thresholds, built once (a frozen dataclass: shared safely).
+_DEFAULT_TOLERANCES = Tolerances()
 #: The message of a result found by the warm-start phase (as :func:`walk` names it).
 _WARM_NOTE = f"converged ({NEWTON_PHASES[0].name})"
 
@@ -174,7 +176,7 @@ def solve_statics(
         return solve_statics_paper(design, lengths_m, initial, tolerances=tolerances)
     if method != "exact":
         raise CommandError(f"method = {method!r}: must be 'exact' or 'paper'")
-    tol = tolerances or Tolerances()
+    tol = tolerances or _DEFAULT_TOLERANCES
     lcmd = check_cable_lengths(design, lengths_m)
     start = start_from(design, lcmd, initial)
     if not isinstance(max_saddle_escapes, (int, np.integer)) or max_saddle_escapes < 0:
