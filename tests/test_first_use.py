@@ -35,6 +35,25 @@ kernels = {
 print(json.dumps({k: [str(s) for s in f.signatures] for k, f in kernels.items()}))
 """
 
+#: The same solves, then every compiled kernel of serpentail.kernels with its number of
+#: signatures (a kernel inlined into its callers at numba IR level has none).
+PROBE_ALL = r"""
+import importlib, json, pkgutil
+import serpentail as st
+import serpentail.kernels as K
+d = st.TailDesign.paper()
+eq = st.solve_statics(d, st.straight_cable_lengths(d))
+bent = st.cable_lengths(d, st.uniform_bend(d, [20.0, 20.0], [0.0, 0.0]))
+st.solve_statics(d, bent, initial=eq)
+counts = {}
+for m in pkgutil.iter_modules(K.__path__):
+    mod = importlib.import_module("serpentail.kernels." + m.name)
+    for key, v in vars(mod).items():
+        if hasattr(v, "overloads") and v.__module__ == mod.__name__:
+            counts[m.name + "." + key] = len(v.signatures)
+print(json.dumps(counts))
+"""
+
 
 def test_every_solve_kernel_has_one_specialisation():
     # the Python callers pass the same dtypes and contiguity on every path (cold, warm,
@@ -50,6 +69,25 @@ def test_every_solve_kernel_has_one_specialisation():
     sigs = json.loads(proc.stdout.strip().splitlines()[-1])
     for name, found in sigs.items():
         assert len(found) == 1, (name, found)
+
+
+def test_no_kernel_compiles_twice_and_the_inlined_ones_not_alone():
+    # a literal integer argument (``n_seen = 0``) once made numba compile
+    # active_set_decision a second time; the kernels inlined at numba IR level
+    # (inline="always") are compiled inside their callers only, never on their own
+    proc = subprocess.run(
+        [sys.executable, "-W", "ignore", "-c", PROBE_ALL],
+        capture_output=True,
+        text=True,
+        timeout=1200,
+        env=startup_env(),
+    )
+    assert proc.returncode == 0, proc.stderr
+    counts = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert {k: n for k, n in counts.items() if n > 1} == {}
+    for name in ("newton.newton_kernel", "newton.active_set_decision", "check.check_kernel"):
+        assert counts[name] == 0, name
+    assert counts["newton.active_set_kernel"] == 1
 
 
 def test_first_use_row_starts_from_an_empty_cache():

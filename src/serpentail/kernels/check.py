@@ -24,7 +24,9 @@ from .results import CheckResult, FinishResult
 __all__ = ["check_kernel", "finish_kernel"]
 
 
-@njit(cache=True)
+# inlined at numba IR level: no library of its own to optimise and link into each
+# caller again (docs/performance.md, "First use: compile time")
+@njit(cache=True, inline="always")
 def check_kernel(
     q, lcmd, tensions, taut, stop_sign, reactions, hess, blocks, lengths, jac, params, strong
 ):

@@ -60,7 +60,9 @@ NEWTON_CONVERGED, NEWTON_FAILED, NEWTON_HIT = 0, 1, 2
 NEWTON_MAX_ITER = np.int64(60)
 
 
-@njit(cache=True)
+# inlined at numba IR level: no library of its own to optimise and link into each
+# caller again (docs/performance.md, "First use: compile time")
+@njit(cache=True, inline="always")
 def _inertia_shift(hl, z):
     """Return the diagonal shift that makes ``hl`` positive definite on the span of ``z``.
 
@@ -83,7 +85,9 @@ def _inertia_shift(hl, z):
     return 0.0 if w[0] > floor else floor - w[0]
 
 
-@njit(cache=True)
+# inlined at numba IR level: no library of its own to optimise and link into each
+# caller again (docs/performance.md, "First use: compile time")
+@njit(cache=True, inline="always")
 def _augmented_is_positive_definite(hl, jaf):
     """Test (sufficient) that ``hl`` is positive definite on the null space of ``jaf``.
 
@@ -166,7 +170,9 @@ def _ratio_test(q, free_idx, dq, lim):
     return j_hit, room_min
 
 
-@njit(cache=True)
+# inlined at numba IR level: no library of its own to optimise and link into each
+# caller again (docs/performance.md, "First use: compile time")
+@njit(cache=True, inline="always")
 def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_iter):
     """Run Newton on the KKT equations for a fixed active set.
 
@@ -288,7 +294,9 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
 SET_DONE, SET_CHANGED, SET_FAILED = 0, 1, 2
 
 
-@njit(cache=True)
+# inlined at numba IR level: no library of its own to optimise and link into each
+# caller again (docs/performance.md, "First use: compile time")
+@njit(cache=True, inline="always")
 def active_set_decision(
     q, active, stop_sign, lcmd, params, seen, n_seen, tol_eq, tol_len, tol_mult, tol_limit
 ):
@@ -394,7 +402,7 @@ def active_set_kernel(
     nit = 0
     n_changes = 0
     seen = np.zeros((max_changes + 2, n_c + n_j), dtype=np.int64)
-    n_seen = 0
+    n_seen = np.int64(0)  # not the literal 0: numba would compile a second signature
     while n_changes <= max_changes:
         nr = newton_kernel(q, active, stop_sign, lcmd, params, tol_eq, tol_len, NEWTON_MAX_ITER)
         nit += nr.nit
