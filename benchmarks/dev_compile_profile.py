@@ -5,8 +5,10 @@
 One fresh process solves the paper's tail (straight) with ``NUMBA_CACHE_DIR`` set to a
 new empty folder, so that numba compiles every kernel the solve needs, and reports:
 
-- the process's CPU time for the solve and the number of compilations (serpentail's
-  kernels and numba's own implementations of numpy functions, each signature counted);
+- the process's CPU time for the solve, the part of it spent in LLVM (numba's
+  optimisation and machine-code generation of each library, timed as process CPU time),
+  the kernels called from Python, and the number of compilations (serpentail's kernels
+  and numba's own implementations of numpy functions, each signature counted);
 - the compile time spent in serpentail's kernels and in numba's implementations, each
   compilation counted without the compilations it triggers (wall time: inflated on a
   loaded machine, unlike the CPU time);
@@ -28,9 +30,18 @@ import tempfile
 #: Runs in the fresh process; prints one JSON line.
 PROBE = r"""
 import collections, importlib, json, pkgutil, time
-from numba.core import event
+from numba.core import codegen, event
 rec = event.RecordingListener()
 event.register("numba:compile", rec)
+llvm_cpu = [0.0]
+for meth in ("_optimize_functions", "_optimize_final_module", "_finalize_final_module"):
+    def timed(self, *a, _f=getattr(codegen.CPUCodeLibrary, meth), **k):
+        t = time.process_time()
+        try:
+            return _f(self, *a, **k)
+        finally:
+            llvm_cpu[0] += time.process_time() - t
+    setattr(codegen.CPUCodeLibrary, meth, timed)
 import serpentail as st
 import serpentail.kernels as K
 d = st.TailDesign.paper()
@@ -38,7 +49,7 @@ lcmd = st.straight_cable_lengths(d)
 c0 = time.process_time()
 st.solve_statics(d, lcmd)
 cpu = time.process_time() - c0
-excl, count, stack = collections.Counter(), collections.Counter(), []
+excl, count, stack, top = collections.Counter(), collections.Counter(), [], []
 for ts, ev in rec.buffer:
     f = ev.data["dispatcher"].py_func
     name = f.__module__ + ":" + f.__qualname__
@@ -50,6 +61,8 @@ for ts, ev in rec.buffer:
     count[name] += 1
     if stack:
         stack[-1][2] += ts - t0
+    else:
+        top.append(name)
 multi = {}
 for m in pkgutil.iter_modules(K.__path__):
     mod = importlib.import_module("serpentail.kernels." + m.name)
@@ -58,7 +71,8 @@ for m in pkgutil.iter_modules(K.__path__):
             continue
         if len(v.signatures) > 1:
             multi[m.name + "." + key] = len(v.signatures)
-print(json.dumps({"cpu_s": cpu, "excl": excl, "count": count, "multi": multi}))
+out = {"cpu_s": cpu, "llvm_cpu_s": llvm_cpu[0], "top": top}
+print(json.dumps(dict(out, excl=excl, count=count, multi=multi)))
 """
 
 #: Sums LLVM's pass timings over every compiled library (run with the pass timings on).
@@ -104,7 +118,9 @@ def main() -> None:
     out = _run(PROBE, {})
     excl, count = collections.Counter(out["excl"]), collections.Counter(out["count"])
     own = {k: v for k, v in excl.items() if k.startswith("serpentail.")}
-    print(f"solve with an empty cache: {out['cpu_s']:.1f} s CPU")
+    print(f"solve with an empty cache: {out['cpu_s']:.1f} s CPU", end="; ")
+    print(f"of which LLVM (optimisation and machine code) {out['llvm_cpu_s']:.1f} s")
+    print("kernels called from Python:", ", ".join(out["top"]))
     n_all, n_own = sum(count.values()), sum(count[k] for k in own)
     t_all, t_own = sum(excl.values()), sum(own.values())
     print(f"compilations: {n_all} ({len(count)} functions)", end="; ")
