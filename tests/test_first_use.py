@@ -36,7 +36,7 @@ print(json.dumps({k: [str(s) for s in f.signatures] for k, f in kernels.items()}
 """
 
 #: The same solves, then every compiled kernel of serpentail.kernels with its number of
-#: signatures (a kernel inlined into its callers at numba IR level has none).
+#: signatures.
 PROBE_ALL = r"""
 import importlib, json, pkgutil
 import serpentail as st
@@ -71,10 +71,9 @@ def test_every_solve_kernel_has_one_specialisation():
         assert len(found) == 1, (name, found)
 
 
-def test_no_kernel_compiles_twice_and_the_inlined_ones_not_alone():
+def test_no_kernel_compiles_twice():
     # a literal integer argument (``n_seen = 0``) once made numba compile
-    # active_set_decision a second time; the kernels inlined at numba IR level
-    # (inline="always") are compiled inside their callers only, never on their own
+    # active_set_decision a second time, with its whole call tree
     proc = subprocess.run(
         [sys.executable, "-W", "ignore", "-c", PROBE_ALL],
         capture_output=True,
@@ -85,9 +84,7 @@ def test_no_kernel_compiles_twice_and_the_inlined_ones_not_alone():
     assert proc.returncode == 0, proc.stderr
     counts = json.loads(proc.stdout.strip().splitlines()[-1])
     assert {k: n for k, n in counts.items() if n > 1} == {}
-    for name in ("newton.newton_kernel", "newton.active_set_decision", "check.check_kernel"):
-        assert counts[name] == 0, name
-    assert counts["newton.active_set_kernel"] == 1
+    assert counts["newton.active_set_decision"] == 1
 
 
 def test_first_use_row_starts_from_an_empty_cache():

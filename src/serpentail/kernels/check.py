@@ -24,9 +24,7 @@ from .results import CheckResult, FinishResult
 __all__ = ["check_kernel", "finish_kernel"]
 
 
-# inlined at numba IR level: no library of its own to optimise and link into each
-# caller again (docs/performance.md, "First use: compile time")
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def check_kernel(
     q, lcmd, tensions, taut, stop_sign, reactions, hess, blocks, lengths, jac, params, strong
 ):

@@ -370,9 +370,7 @@ def multipliers_kernel(grad, normals):
     return nnls_kernel(a, -grad, 50 * k), RULE_NNLS
 
 
-# inlined at numba IR level: no library of its own to optimise and link into each
-# caller again (docs/performance.md, "First use: compile time")
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def reduced_hessian_margin_kernel(hess, normals):
     """Return the smallest eigenvalue of ``hess`` on the null space of ``normals``.
 

@@ -171,9 +171,7 @@ def _joint_moments(acc_f, acc_m, fr, joint1_force, joint1_moment):
     return moments
 
 
-# inlined at numba IR level: no library of its own to optimise and link into each
-# caller again (docs/performance.md, "First use: compile time")
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def loads_kernel(q, tensions, params):
     """Compute the joint moments, mount wrench, COM and tip pose at one configuration.
 

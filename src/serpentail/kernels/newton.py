@@ -60,9 +60,7 @@ NEWTON_CONVERGED, NEWTON_FAILED, NEWTON_HIT = 0, 1, 2
 NEWTON_MAX_ITER = np.int64(60)
 
 
-# inlined at numba IR level: no library of its own to optimise and link into each
-# caller again (docs/performance.md, "First use: compile time")
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _inertia_shift(hl, z):
     """Return the diagonal shift that makes ``hl`` positive definite on the span of ``z``.
 
@@ -85,9 +83,7 @@ def _inertia_shift(hl, z):
     return 0.0 if w[0] > floor else floor - w[0]
 
 
-# inlined at numba IR level: no library of its own to optimise and link into each
-# caller again (docs/performance.md, "First use: compile time")
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _augmented_is_positive_definite(hl, jaf):
     """Test (sufficient) that ``hl`` is positive definite on the null space of ``jaf``.
 
@@ -170,9 +166,7 @@ def _ratio_test(q, free_idx, dq, lim):
     return j_hit, room_min
 
 
-# inlined at numba IR level: no library of its own to optimise and link into each
-# caller again (docs/performance.md, "First use: compile time")
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_iter):
     """Run Newton on the KKT equations for a fixed active set.
 
@@ -294,9 +288,7 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
 SET_DONE, SET_CHANGED, SET_FAILED = 0, 1, 2
 
 
-# inlined at numba IR level: no library of its own to optimise and link into each
-# caller again (docs/performance.md, "First use: compile time")
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def active_set_decision(
     q, active, stop_sign, lcmd, params, seen, n_seen, tol_eq, tol_len, tol_mult, tol_limit
 ):
