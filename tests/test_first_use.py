@@ -71,15 +71,17 @@ def test_every_solve_kernel_has_one_specialisation():
         assert len(found) == 1, (name, found)
 
 
-def test_no_kernel_compiles_twice():
+def test_no_kernel_compiles_twice(tmp_path):
     # a literal integer argument (``n_seen = 0``) once made numba compile
-    # active_set_decision a second time, with its whole call tree
+    # active_set_decision a second time, with its whole call tree; an empty cache of its
+    # own, because kernels loaded from the cache list no signatures for their callees
+    env = dict(startup_env(), NUMBA_CACHE_DIR=str(tmp_path))
     proc = subprocess.run(
         [sys.executable, "-W", "ignore", "-c", PROBE_ALL],
         capture_output=True,
         text=True,
-        timeout=1200,
-        env=startup_env(),
+        timeout=1800,
+        env=env,
     )
     assert proc.returncode == 0, proc.stderr
     counts = json.loads(proc.stdout.strip().splitlines()[-1])
