@@ -36,6 +36,25 @@ kernels = {
 print(json.dumps({k: [str(s) for s in f.signatures] for k, f in kernels.items()}))
 """
 
+#: The same solves, then every compiled kernel of serpentail.kernels with its number of
+#: signatures.
+PROBE_ALL = r"""
+import importlib, json, pkgutil
+import serpentail as st
+import serpentail.kernels as K
+d = st.TailDesign.paper()
+eq = st.solve_statics(d, st.straight_cable_lengths(d))
+bent = st.cable_lengths(d, st.uniform_bend(d, [20.0, 20.0], [0.0, 0.0]))
+st.solve_statics(d, bent, initial=eq)
+counts = {}
+for m in pkgutil.iter_modules(K.__path__):
+    mod = importlib.import_module("serpentail.kernels." + m.name)
+    for key, v in vars(mod).items():
+        if hasattr(v, "overloads") and v.__module__ == mod.__name__:
+            counts[m.name + "." + key] = len(v.signatures)
+print(json.dumps(counts))
+"""
+
 
 def test_every_solve_kernel_has_one_specialisation():
     # the Python callers pass the same dtypes and contiguity on every path (cold, warm,
@@ -51,6 +70,24 @@ def test_every_solve_kernel_has_one_specialisation():
     sigs = json.loads(proc.stdout.strip().splitlines()[-1])
     for name, found in sigs.items():
         assert len(found) == 1, (name, found)
+
+
+def test_no_kernel_compiles_twice(tmp_path):
+    # a literal integer argument (``n_seen = 0``) once made numba compile
+    # active_set_decision a second time, with its whole call tree; an empty cache of its
+    # own, because kernels loaded from the cache list no signatures for their callees
+    env = dict(startup_env(), NUMBA_CACHE_DIR=str(tmp_path))
+    proc = subprocess.run(
+        [sys.executable, "-W", "ignore", "-c", PROBE_ALL],
+        capture_output=True,
+        text=True,
+        timeout=1800,
+        env=env,
+    )
+    assert proc.returncode == 0, proc.stderr
+    counts = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert {k: n for k, n in counts.items() if n > 1} == {}
+    assert counts["newton.active_set_decision"] == 1
 
 
 def test_first_use_row_starts_from_an_empty_cache():

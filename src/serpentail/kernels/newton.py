@@ -394,7 +394,7 @@ def active_set_kernel(
     nit = 0
     n_changes = 0
     seen = np.zeros((max_changes + 2, n_c + n_j), dtype=np.int64)
-    n_seen = 0
+    n_seen = np.int64(0)  # not the literal 0: numba would compile a second signature
     while n_changes <= max_changes:
         nr = newton_kernel(q, active, stop_sign, lcmd, params, tol_eq, tol_len, NEWTON_MAX_ITER)
         nit += nr.nit
