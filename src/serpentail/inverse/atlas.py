@@ -33,7 +33,7 @@ __all__ = ["ATLAS_CACHE", "ATLAS_SAMPLES", "ATLAS_SEEDS", "atlas", "atlas_starts
 #: Samples of the atlas of one design (the workspace's sampler, seed 0).
 ATLAS_SAMPLES = 1024
 #: Atlas samples that seed further searches for a target not reached otherwise.
-ATLAS_SEEDS = 4
+ATLAS_SEEDS = 12
 #: Designs whose atlas is kept in memory.
 ATLAS_CACHE = 8
 
