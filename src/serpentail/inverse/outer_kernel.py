@@ -27,7 +27,7 @@ from ..kernels.linalg import (
     solve_kernel,
 )
 from .forced_kernel import forced_newton_kernel
-from .qp import least_tensions_kernel
+from .qp import least_tensions_kernel, wrong_sign_bound
 from .target_kernel import target_kernel
 
 __all__ = ["OuterSettings", "outer_kernel", "restore_kernel", "warm_kernel"]
@@ -178,11 +178,7 @@ def _damped_step(r, a, t, lo, hi, lam):
         if crossed:
             continue
         grad = a.T @ (a @ y - r) + lam * y
-        worst, worst_size = -1, 0.0
-        for i in range(c):
-            if (fixed[i] < 0 and grad[i] < 0) or (fixed[i] > 0 and grad[i] > 0):
-                if abs(grad[i]) > worst_size:
-                    worst, worst_size = i, abs(grad[i])
+        worst = wrong_sign_bound(fixed, grad)
         if worst < 0:
             break
         fixed[worst] = 0

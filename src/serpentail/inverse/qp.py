@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["least_tensions", "least_tensions_kernel"]
+__all__ = ["least_tensions", "least_tensions_kernel", "wrong_sign_bound"]
 
 #: Relative residual below which ``A x = b`` counts as met by the free tensions.
 CONSISTENT_RTOL = 1e-10
@@ -44,6 +44,22 @@ def least_tensions(
         np.ascontiguousarray(lo, dtype=float),
         np.ascontiguousarray(hi, dtype=float),
     )
+
+
+@njit(cache=True)
+def wrong_sign_bound(fixed, grad):
+    """Return the fixed variable whose bound the gradient pushes away from most, or -1.
+
+    A variable fixed at its lower bound (``fixed[i] < 0``) with ``grad[i] < 0``, or at
+    its upper bound with ``grad[i] > 0``, would improve the objective by leaving it; the
+    one with the largest ``|grad[i]|`` is released first (ties: the lowest index).
+    """
+    worst, worst_size = -1, 0.0
+    for i in range(fixed.shape[0]):
+        if (fixed[i] < 0 and grad[i] < 0) or (fixed[i] > 0 and grad[i] > 0):
+            if abs(grad[i]) > worst_size:
+                worst, worst_size = i, abs(grad[i])
+    return worst
 
 
 @njit(cache=True)
@@ -95,11 +111,7 @@ def least_tensions_kernel(a, b, lo, hi):
                 grad = x.copy()
         else:  # min |A x - b|
             grad = a.T @ resid
-        worst, worst_size = -1, 0.0
-        for i in range(n):
-            if (fixed[i] < 0 and grad[i] < 0) or (fixed[i] > 0 and grad[i] > 0):
-                if abs(grad[i]) > worst_size:
-                    worst, worst_size = i, abs(grad[i])
+        worst = wrong_sign_bound(fixed, grad)
         if worst < 0:
             break
         fixed[worst] = 0
