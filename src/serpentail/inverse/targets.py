@@ -222,6 +222,10 @@ def target_jacobian(design: TailDesign, target: Target, q: np.ndarray):
     return _values_and_jacobian(design, target, q, jacobian=True)
 
 
+#: The target kernel's code of each target kind (segment ends otherwise).
+_KIND_CODES = {"tip": KIND_TIP, "com": KIND_COM, "base_moment": KIND_COM}
+
+
 def _kernel_args(design: TailDesign) -> tuple:
     """Return the target kernel's design arguments, built once per design (cached on it)."""
     cached = design._cache.get("inverse_target_args")
@@ -246,7 +250,7 @@ def _moment_rows(design: TailDesign) -> np.ndarray:
 def target_args(design: TailDesign, target: Target) -> TargetArgs:
     """Return the target as the compiled outer loop takes it (``select @ h0 = h``)."""
     kind = target.kind
-    code = {"tip": KIND_TIP, "com": KIND_COM, "base_moment": KIND_COM}.get(kind, KIND_ENDS)
+    code = _KIND_CODES.get(kind, KIND_ENDS)
     d2j, j2d, masses, offsets, ends = _kernel_args(design)
     if kind == "base_moment":
         select = _moment_rows(design)
@@ -267,7 +271,7 @@ def target_args(design: TailDesign, target: Target) -> TargetArgs:
 
 def _values_and_jacobian(design, target, q, jacobian):
     kind = target.kind
-    code = {"tip": KIND_TIP, "com": KIND_COM, "base_moment": KIND_COM}.get(kind, KIND_ENDS)
+    code = _KIND_CODES.get(kind, KIND_ENDS)
     d2j, j2d, masses, offsets, ends = _kernel_args(design)
     h, jac = target_kernel(
         np.ascontiguousarray(q, dtype=float),
