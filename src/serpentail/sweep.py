@@ -35,6 +35,7 @@ from .kernels import Loads, blas_threads_for, kernel_params
 from .kernels.sweep import warm_sweep_kernel
 from .model.kinematics import split_angles
 from .progress import Progress
+from .statics.active_set import default_max_changes
 from .statics.equilibrium import Residuals, StaticEquilibrium, Tolerances
 from .statics.kkt import TENSION_RULES
 from .statics.solver import solve_statics
@@ -259,16 +260,7 @@ def _warm_batch(design_list, lengths, start, previous, tolerances) -> list[Stati
     while stop < len(design_list) and design_list[stop] is design:
         stop += 1
     tol = tolerances or Tolerances()
-    tols = np.array(
-        [
-            tol.equilibrium_Nm,
-            tol.length_m,
-            tol.multiplier,
-            tol.limit_rad,
-            tol.strong_multiplier,
-            tol.stability,
-        ]
-    )
+    tols = tol.kernel_array()
     lcmds = np.ascontiguousarray(lengths[start:stop], dtype=float)
     with blas_threads_for(design.n_joints):
         done, steps = warm_sweep_kernel(
@@ -278,7 +270,7 @@ def _warm_batch(design_list, lengths, start, previous, tolerances) -> list[Stati
             lcmds,
             kernel_params(design),
             tols,
-            4 * (design.n_cables + design.n_joints),
+            default_max_changes(design.n_cables, design.n_joints),
         )
     return _batch_results(design, lcmds[:done], steps, done, tol)
 

@@ -61,6 +61,11 @@ class Candidate:
     note: str = ""
 
 
+def default_max_changes(n_cables: int, n_joints: int) -> int:
+    """Return the active-set changes allowed by default, ``4 (C + 2N)``."""
+    return 4 * (n_cables + n_joints)
+
+
 def solve_active_set(
     design: TailDesign,
     lcmd: np.ndarray,
@@ -92,7 +97,7 @@ def solve_active_set(
     Candidate or None
         None when Newton fails or the active set cycles.
     """
-    max_changes = max_changes or 4 * (len(lcmd) + len(q))
+    max_changes = max_changes or default_max_changes(len(lcmd), len(q))
     q_out, act, stops, ok, nit = active_set_kernel(
         np.ascontiguousarray(q, dtype=float),
         np.asarray(active, dtype=np.bool_).copy(),

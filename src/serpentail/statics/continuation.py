@@ -57,7 +57,7 @@ from ..kernels.continuation import (
 from ..kernels.energy import evaluate_kernel
 from ..kernels.newton import guess_active_set_kernel
 from ..model.cables import straight_cable_lengths
-from .active_set import ACTIVE_LENGTH_M, ACTIVE_LIMIT_RAD, Candidate
+from .active_set import ACTIVE_LENGTH_M, ACTIVE_LIMIT_RAD, Candidate, default_max_changes
 from .equilibrium import Tolerances
 
 __all__ = [
@@ -218,7 +218,7 @@ def continuation(
     q = np.zeros(n_j)
     active = np.zeros(n_c, dtype=np.bool_)
     stops = np.zeros(n_j, dtype=np.int64)
-    max_changes = 4 * (n_c + n_j)
+    max_changes = default_max_changes(n_c, n_j)
     # s, ds, steps, nit, snap-throughs: the compiled loop's state
     state = np.array([0.0, FIRST_STEP, 0.0, 0.0, 0.0])
     tols = np.array([tol.equilibrium_Nm, tol.length_m, tol.multiplier, tol.limit_rad])

@@ -76,6 +76,23 @@ class Tolerances:
     strong_multiplier: float = 1e-8
     stability: float = 1e-9
 
+    def kernel_array(self) -> np.ndarray:
+        """Return the six thresholds in the order the warm kernels take them, shape (6,).
+
+        ``equilibrium_Nm, length_m, multiplier, limit_rad, strong_multiplier, stability``
+        (:func:`serpentail.kernels.sweep.warm_step_kernel`, ``warm_sweep_kernel``).
+        """
+        return np.array(
+            [
+                self.equilibrium_Nm,
+                self.length_m,
+                self.multiplier,
+                self.limit_rad,
+                self.strong_multiplier,
+                self.stability,
+            ]
+        )
+
 
 @dataclass(frozen=True)
 class Residuals:

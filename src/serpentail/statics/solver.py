@@ -55,7 +55,13 @@ from ..errors import CommandError
 from ..kernels import LAPACK_MIN_SIZE, Loads, blas_threads_for, kernel_params
 from ..kernels.sweep import warm_step_kernel
 from ..model.cables import check_cable_lengths
-from .active_set import Candidate, active_set_guesses, build_equilibrium, solve_active_set
+from .active_set import (
+    Candidate,
+    active_set_guesses,
+    build_equilibrium,
+    default_max_changes,
+    solve_active_set,
+)
 from .equilibrium import Residuals, StaticEquilibrium, Tolerances
 from .feasibility import check_feasibility
 from .kkt import TENSION_RULES
@@ -277,17 +283,8 @@ def _warm_result(design, lcmd, start: Start, tol, require_stable) -> StaticEquil
             np.asarray(warm.stop_sign, dtype=np.int64),
             np.ascontiguousarray(lcmd, dtype=float),
             kernel_params(design),
-            np.array(
-                [
-                    tol.equilibrium_Nm,
-                    tol.length_m,
-                    tol.multiplier,
-                    tol.limit_rad,
-                    tol.strong_multiplier,
-                    tol.stability,
-                ]
-            ),
-            4 * (len(lcmd) + len(warm.q)),  # solve_active_set's default
+            tol.kernel_array(),
+            default_max_changes(len(lcmd), len(warm.q)),
         )
     except (np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError):
         return None
