@@ -19,6 +19,7 @@ from serpentail.kernels.guess import uniform_bend_guess_kernel
 from serpentail.kernels.linalg import (
     is_positive_definite_kernel,
     least_squares_kernel,
+    min_norm_lstsq_kernel,
     multipliers_kernel,
     nnls_kernel,
     null_space_kernel,
@@ -100,6 +101,32 @@ def test_least_squares_and_rank(rng):
     x, full = least_squares_kernel(a, b)
     assert not full
     np.testing.assert_allclose(x, np.linalg.lstsq(a, b, rcond=1e-10)[0], rtol=1e-8, atol=1e-12)
+
+
+@pytest.mark.parametrize("shape", [(3, 6), (3, 4), (3, 3), (1, 5), (6, 3), (9, 6), (5, 1)])
+def test_min_norm_lstsq_is_the_minimum_norm_least_squares_solution(rng, shape):
+    m, n = shape
+    for _ in range(20):
+        a = rng.normal(size=shape)
+        b = rng.normal(size=m)
+        x = min_norm_lstsq_kernel(a, b)
+        # the normal equations hold, and x lies in the row space of a (minimum norm)
+        np.testing.assert_allclose(a.T @ (a @ x - b), 0.0, atol=1e-11)
+        if m < n:
+            coef = np.linalg.lstsq(a.T, x, rcond=None)[0]
+            np.testing.assert_allclose(a.T @ coef, x, atol=1e-11)
+        np.testing.assert_allclose(x, np.linalg.lstsq(a, b, rcond=None)[0], rtol=1e-9, atol=1e-11)
+
+
+def test_min_norm_lstsq_of_rank_deficient_systems(rng):
+    wide = rng.normal(size=(3, 6))
+    wide[2] = wide[0] + wide[1]
+    tall = rng.normal(size=(6, 3))
+    tall[:, 2] = tall[:, 0]
+    for a in (wide, tall):
+        b = rng.normal(size=a.shape[0])
+        x = min_norm_lstsq_kernel(a, b)
+        np.testing.assert_allclose(x, np.linalg.lstsq(a, b, rcond=None)[0], rtol=1e-8, atol=1e-12)
 
 
 def test_nnls_matches_scipy(rng):

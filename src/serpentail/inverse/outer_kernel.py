@@ -23,6 +23,7 @@ from numba import njit
 from ..kernels.linalg import (
     constraint_normals_kernel,
     is_positive_definite_kernel,
+    min_norm_lstsq_kernel,
     null_space_kernel,
     solve_kernel,
 )
@@ -253,7 +254,7 @@ def _newton_direction(fr, t, r, a, at_bound, d, tg, params, st, lo, hi):
     nz = z.shape[1]
     if nz == 0:
         return False, d
-    mu = np.linalg.lstsq(np.ascontiguousarray(af.T), -tf, -1.0)[0]
+    mu = min_norm_lstsq_kernel(np.ascontiguousarray(af.T), -tf)
     base = a.T @ mu
     wz = np.empty((k, nz))
     for col in range(nz):
@@ -274,7 +275,7 @@ def _newton_direction(fr, t, r, a, at_bound, d, tg, params, st, lo, hi):
         return False, d
     grad = z.T @ tf
     u = v @ ((v.T @ grad) / w)
-    step_f = np.linalg.lstsq(af, r, -1.0)[0] - z @ u
+    step_f = min_norm_lstsq_kernel(af, r) - z @ u
     out = np.zeros(c)
     for j in range(k):
         i = free[j]
@@ -385,7 +386,7 @@ def warm_kernel(q0, t0, sign0, tg, params, st, lo, hi, aim, max_steps):
         for j in range(free.shape[0]):
             af[:, j] = a[:, free[j]]
         dt = np.zeros(c)
-        sol = np.linalg.lstsq(af, r, -1.0)[0]
+        sol = min_norm_lstsq_kernel(af, r)
         for j in range(free.shape[0]):
             dt[free[j]] = sol[j]
         t = t + dt

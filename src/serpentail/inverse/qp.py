@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..kernels.linalg import min_norm_lstsq_kernel
+
 __all__ = ["least_tensions", "least_tensions_kernel", "wrong_sign_bound"]
 
 #: Relative residual below which ``A x = b`` counts as met by the free tensions.
@@ -88,7 +90,7 @@ def least_tensions_kernel(a, b, lo, hi):
         rhs = b - _columns(a, held) @ x[held] if held.shape[0] else b.copy()
         af = _columns(a, free)
         if free.shape[0]:
-            sol = np.linalg.lstsq(af, rhs, -1.0)[0]
+            sol = min_norm_lstsq_kernel(af, rhs)
             for k in range(free.shape[0]):
                 x[free[k]] = sol[k]
         crossed = False
@@ -105,7 +107,7 @@ def least_tensions_kernel(a, b, lo, hi):
         resid = a @ x - b
         if np.sqrt(np.sum(resid * resid)) <= CONSISTENT_RTOL * scale:  # min |x|, A x = b
             if free.shape[0]:
-                nu = np.linalg.lstsq(np.ascontiguousarray(af.T), x[free], -1.0)[0]
+                nu = min_norm_lstsq_kernel(np.ascontiguousarray(af.T), x[free])
                 grad = x - a.T @ nu
             else:
                 grad = x.copy()

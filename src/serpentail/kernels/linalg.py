@@ -13,6 +13,7 @@ __all__ = [
     "constraint_normals_kernel",
     "solve_kernel",
     "least_squares_kernel",
+    "min_norm_lstsq_kernel",
     "is_positive_definite_kernel",
     "null_space_kernel",
     "nnls_kernel",
@@ -295,6 +296,118 @@ def _svd_lstsq(a, b, rcond):
             for j in range(n):
                 x[j] += coef * vt[i, j]
     return x, rank
+
+
+@njit(cache=True)
+def _pivoted_qr(m_in):
+    """Householder QR with column pivoting of ``m_in`` (p, s), ``p >= s``: ``M P = Q R``.
+
+    Returns ``(r, vs, perm, ok)``: ``r`` (p, s) holds ``R`` in its upper triangle, row
+    ``k`` of ``vs`` (s, p) the unit Householder vector of ``H_k`` (``Q = H_0 ... H_{s-1}``),
+    ``perm`` the column order.  ``ok`` is False when ``M`` is not clearly of full column
+    rank (a pivot at most ``1e3 RANK_RTOL`` of the first, as :func:`_null_space_qr`).
+    """
+    p, s = m_in.shape
+    r = m_in.copy()
+    vs = np.zeros((s, p))
+    perm = np.arange(s)
+    norms = np.zeros(s)
+    for j in range(s):
+        for i in range(p):
+            norms[j] += r[i, j] * r[i, j]
+    first = -1.0
+    for k in range(s):
+        piv = k
+        for j in range(k + 1, s):
+            if norms[j] > norms[piv]:
+                piv = j
+        if piv != k:
+            for i in range(p):
+                r[i, k], r[i, piv] = r[i, piv], r[i, k]
+            norms[k], norms[piv] = norms[piv], norms[k]
+            perm[k], perm[piv] = perm[piv], perm[k]
+        sigma = 0.0
+        for i in range(k, p):
+            sigma += r[i, k] * r[i, k]
+        alpha = np.sqrt(sigma)
+        if first < 0.0:
+            first = alpha
+        if alpha <= 1e3 * RANK_RTOL * first or alpha == 0.0:
+            return r, vs, perm, False
+        if r[k, k] > 0:
+            alpha = -alpha
+        for i in range(k, p):
+            vs[k, i] = r[i, k]
+        vs[k, k] -= alpha
+        vnorm = 0.0
+        for i in range(k, p):
+            vnorm += vs[k, i] * vs[k, i]
+        vnorm = np.sqrt(vnorm)
+        for i in range(k, p):
+            vs[k, i] /= vnorm
+        for j in range(k, s):
+            dot = 0.0
+            for i in range(k, p):
+                dot += vs[k, i] * r[i, j]
+            for i in range(k, p):
+                r[i, j] -= 2.0 * dot * vs[k, i]
+        for j in range(k + 1, s):
+            norms[j] = 0.0
+            for i in range(k + 1, p):
+                norms[j] += r[i, j] * r[i, j]
+    return r, vs, perm, True
+
+
+@njit(cache=True)
+def min_norm_lstsq_kernel(a, b):
+    """Return the minimum-norm least-squares solution of ``a x = b``, ``a`` (m, n).
+
+    numpy's ``lstsq(a, b)`` for the small systems of the inverse statics,
+    without LAPACK's call overhead: a column-pivoted Householder QR of ``a^T`` (wide or
+    square ``a``: ``x = Q R^-T b``) or of ``a`` (tall: ``x = R^-1 Q^T b``) when ``a``
+    clearly has full rank; otherwise the SVD with numpy's default cutoff
+    (``rcond=None``: singular values below ``max(m, n) eps`` of the largest dropped).
+    """
+    m, n = a.shape
+    x = np.zeros(n)
+    if m == 0 or n == 0:
+        return x
+    if m <= n:
+        r, vs, perm, ok = _pivoted_qr(np.ascontiguousarray(a.T))
+        if not ok:
+            return _svd_lstsq(a, b, EPS * max(m, n))[0]
+        y = np.zeros(n)
+        for k in range(m):  # R^T y = b[perm], R upper triangular (m, m)
+            acc = b[perm[k]]
+            for j in range(k):
+                acc -= r[j, k] * y[j]
+            y[k] = acc / r[k, k]
+        for k in range(m - 1, -1, -1):  # x = H_0 ... H_{m-1} y
+            dot = 0.0
+            for i in range(k, n):
+                dot += vs[k, i] * y[i]
+            for i in range(k, n):
+                y[i] -= 2.0 * dot * vs[k, i]
+        return y
+    r, vs, perm, ok = _pivoted_qr(np.ascontiguousarray(a))
+    if not ok:
+        return _svd_lstsq(a, b, EPS * max(m, n))[0]
+    c = np.ascontiguousarray(b).copy()
+    for k in range(n):  # Q^T b = H_{n-1} ... H_0 b
+        dot = 0.0
+        for i in range(k, m):
+            dot += vs[k, i] * c[i]
+        for i in range(k, m):
+            c[i] -= 2.0 * dot * vs[k, i]
+    z = np.zeros(n)
+    for k in range(n - 1, -1, -1):
+        acc = c[k]
+        for j in range(k + 1, n):
+            acc -= r[k, j] * z[j]
+        z[k] = acc / r[k, k]
+    for k in range(n):
+        x[perm[k]] = z[k]
+    return x
 
 
 @njit(cache=True)
