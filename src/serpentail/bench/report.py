@@ -278,6 +278,14 @@ def format_inverse(report: dict) -> list[str]:
             "and re-solved cold for reached_cold"
         )
     )
+    repeats = inv.get("repeats", 1)
+    if repeats > 1:
+        out.append(
+            bullet(
+                f"every cold target and the path solved {repeats} times, each one's "
+                "least time kept (the run least disturbed by other work)"
+            )
+        )
     return out + [""]
 
 

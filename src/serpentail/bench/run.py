@@ -533,7 +533,9 @@ def run_benchmark(
 
     if config.inverse_cases:
         log(f"bench: inverse statics, {config.inverse_cases} cold targets per kind ...")
-        report["inverse"] = time_inverse(config.inverse_cases, 20 if config.quick else 200)
+        report["inverse"] = time_inverse(
+            config.inverse_cases, 20 if config.quick else 200, repeats=min(config.repeats, 3)
+        )
     if config.long_sweep_steps:
         log(f"bench: long sweep, {config.long_sweep_steps} steps to CSV ...")
         report["long_sweep"] = time_long_sweep(config.long_sweep_steps, log)
