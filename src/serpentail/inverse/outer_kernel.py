@@ -208,7 +208,8 @@ def restore_kernel(fr, t, r, a, stable, steps, tg, params, st, lo, hi, aim, max_
             ok, fr2, t2 = _move(fr, t, y, params, st)
             if ok:
                 r2, a2 = _linearised(fr2, tg)
-                stable2 = _stable(fr2, t2, st)
+                # the stability test only for a step that brings the target closer
+                stable2 = r2 @ r2 < size and _stable(fr2, t2, st)
                 if (stable2 or not stable) and r2 @ r2 < size:
                     lam = max(lam / 10.0, st.lm_damping_min * scale)
                     found = True
