@@ -69,7 +69,7 @@ def viewer(tmp_path_factory):
     from serpentail.viewer import serve
 
     json_path = tmp_path_factory.mktemp("viewer") / "state.json"
-    handle = serve(port=0, designs_dir=ROOT / "designs", json_path=json_path)
+    handle = serve(port=0, client="viser", designs_dir=ROOT / "designs", json_path=json_path)
     handle.json_path = json_path
     yield handle
     handle.stop()
@@ -228,13 +228,13 @@ def test_viewer_in_browser(browser, viewer):
 
 
 def test_view_command_prints_its_url_and_stops_on_ctrl_c():
-    """``serpentail view --port 0`` serves the page until SIGINT, then exits 0."""
+    """``serpentail view --client viser --port 0`` serves the page until SIGINT, exits 0."""
     pytest.importorskip("viser", reason="pip install 'serpentail[viewer]'")
     import signal
     import urllib.request
 
     with subprocess.Popen(
-        [sys.executable, "-m", "serpentail.cli", "view", "--port", "0"],
+        [sys.executable, "-m", "serpentail.cli", "view", "--client", "viser", "--port", "0"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -263,7 +263,9 @@ def test_controls_without_a_browser(tmp_path):
     import serpentail as st
     from serpentail.viewer import serve
 
-    handle = serve(port=0, designs_dir=ROOT / "designs", json_path=tmp_path / "s.json")
+    handle = serve(
+        port=0, client="viser", designs_dir=ROOT / "designs", json_path=tmp_path / "s.json"
+    )
     app = handle.app
     try:
         app.beta[0].value = 6.0  # a callback solves at once (server side)
@@ -307,7 +309,7 @@ def test_target_mode_in_browser(browser):
     unreachable one shows "unreachable" with the nearest point."""
     from serpentail.viewer import serve
 
-    handle = serve(port=0, designs_dir=None)
+    handle = serve(port=0, client="viser", designs_dir=None)
     app = handle.app
     page = browser.new_page(viewport={"width": 1280, "height": 800})
     page.set_default_timeout(TIMEOUT_MS)
@@ -350,7 +352,7 @@ def test_target_mode_without_a_browser():
     import serpentail as st
     from serpentail.viewer import serve
 
-    handle = serve(port=0, designs_dir=ROOT / "designs")
+    handle = serve(port=0, client="viser", designs_dir=ROOT / "designs")
     app = handle.app
     try:
         app.mode.value = "target"

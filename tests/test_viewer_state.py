@@ -215,7 +215,7 @@ def test_view_without_viser_says_how_to_install(monkeypatch, capsys):
     import sys
 
     monkeypatch.setitem(sys.modules, "viser", None)  # `import viser` raises ImportError
-    assert main(["view", "--port", "0"]) == 2
+    assert main(["view", "--client", "viser", "--port", "0"]) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1
     assert "pip install 'serpentail[viewer]'" in err

@@ -2,7 +2,7 @@
 
 A standard-library HTTP server (``http.server.ThreadingHTTPServer``) answers a POST of a
 command with the new scene from ``ViewerState`` as JSON; the page (index.html and
-scene.js here, three.js vendored in ``src/serpentail/viewer/static/three``) updates the
+the web client's scene.js and three.js, from ``src/serpentail/viewer/static``) updates the
 geometry in place and renders one frame (no animation loop).  Headless Chromium
 (Playwright, the system browser, SwiftShader) presses the right arrow on the beta_1
 slider and the page records, per press: key press, ``input`` event, request sent,
@@ -27,7 +27,7 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-THREE = HERE.parents[1] / "src" / "serpentail" / "viewer" / "static" / "three"
+STATIC = HERE.parents[1] / "src" / "serpentail" / "viewer" / "static"
 TYPES = {".html": "text/html", ".js": "text/javascript", ".json": "application/json"}
 
 
@@ -71,16 +71,12 @@ def make_server():
                 return self._send(json.dumps(body).encode(), TYPES[".json"])
             if path == "/":
                 path = "/index.html"
-            base, name = (
-                (THREE, path[len("/three/") :])
-                if path.startswith("/three/")
-                else (
-                    HERE,
-                    path[1:],
-                )
-            )
-            file = base / name
-            if "/" in name or not file.is_file():
+            if path.startswith("/static/"):
+                base, name = STATIC, path[len("/static/") :]
+            else:
+                base, name = HERE, path[1:]
+            file = (base / name).resolve()
+            if base not in file.parents or not file.is_file():
                 self.send_error(404)
                 return
             self._send(file.read_bytes(), TYPES.get(file.suffix, "application/octet-stream"))

@@ -108,7 +108,7 @@ export class TailView {
     });
     this.renderer.setPixelRatio(options.pixelRatio ?? Math.min(window.devicePixelRatio, 2));
     this.renderer.setClearColor(0xf4f5f7);
-    this.camera = new THREE.PerspectiveCamera(45, 1, 0.001, 100);
+    this.camera = new THREE.PerspectiveCamera(75, 1, 0.001, 100);
     this.camera.up.set(1, 0, 0);
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.addEventListener('change', () => this.requestRender());
