@@ -229,6 +229,14 @@ def test_view_command_serves_the_web_client_and_stops_on_ctrl_c():
                 proc.communicate()
 
 
+def test_view_rejects_a_host_it_cannot_serve(capsys):
+    from serpentail.cli.app import main
+
+    assert main(["view", "--host", "256.0.0.1", "--port", "0"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "--host 256.0.0.1" in err
+
+
 # ---------------------------------------------------------------- in a browser
 
 
@@ -335,6 +343,10 @@ def test_web_viewer_in_browser(browser, web):
     page.get_by_label("β1 [deg] value").press("Enter")
     _idle(page)
     assert "--bend-deg 5 0 0 0" in page.inner_text("#result")
+    page.locator("#json-path").fill("serpentail_state.json")  # no machine path in the picture
+    page.evaluate(
+        "() => { document.activeElement.blur(); document.getElementById('panel').scrollTop = 0; }"
+    )
     page.screenshot(path=str(ARTEFACTS / "viewer_web.png"))
 
     # the JSON button writes what `serpentail solve --json` prints, and offers a download
