@@ -410,6 +410,21 @@ def _cli_solve_json(bend_deg: list[float]) -> dict:
     return json.loads(out.stdout)
 
 
+def _drag_up(page, point_m) -> None:
+    """Drag the gizmo at ``point_m`` by its x arrow, 40 px upwards along it on screen."""
+    x0, y0 = page.evaluate("p => window.serpentail.screenOf(p)", list(point_m))
+    up = [point_m[0] + 0.02, point_m[1], point_m[2]]
+    x1, y1 = page.evaluate("p => window.serpentail.screenOf(p)", up)
+    d = np.array([x1 - x0, y1 - y0]) / np.hypot(x1 - x0, y1 - y0)
+    start = np.array([x0, y0]) + 40.0 * d  # on the arrow's shaft
+    page.mouse.move(*start)
+    page.mouse.down()
+    for k in range(1, 11):
+        page.mouse.move(*(start + 4.0 * k * d))
+        page.wait_for_timeout(20)
+    page.mouse.up()
+
+
 def test_web_target_mode_in_browser(browser, web):
     if not web.app.solve_inverse:
         pytest.skip("this serpentail has no solve_inverse")
@@ -420,6 +435,14 @@ def test_web_target_mode_in_browser(browser, web):
         page.wait_for_function("() => document.body.textContent.includes('target tip')")
         _idle(page)
         assert not page.locator("#command-section").is_visible()
+        # drag the gizmo's x (up) arrow with the mouse: the target moves along x only
+        before = np.array(web.app.target_state.description.target_m)
+        _drag_up(page, before)
+        _idle(page)
+        after = np.array(web.app.target_state.description.target_m)
+        assert after[0] > before[0] + 0.005, (before, after)
+        np.testing.assert_allclose(after[1:], before[1:], atol=1e-9)
+        assert "held" in page.inner_text("#result")
         page.evaluate("() => window.serpentail.setTarget([-0.10, 0.0, 0.44])")
         page.wait_for_function(
             "() => document.body.textContent.includes('-100.0, 0.0, 440.0 mm: held')"

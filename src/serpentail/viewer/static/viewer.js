@@ -343,6 +343,12 @@ window.serpentail = {
   whenIdle,
   setTarget(position) { placeGizmo(position); lastInput = performance.now(); sendTarget(position); },
   last: () => last,
+  // the page position [CSS px] of a point [m] of the base frame, as the camera sees it
+  screenOf(point) {
+    const p = new THREE.Vector3(...point).project(view.camera);
+    const box = view.canvas.getBoundingClientRect();
+    return [box.left + (p.x + 1) / 2 * box.width, box.top + (1 - p.y) / 2 * box.height];
+  },
 };
 
 main().catch((err) => showError(`start-up failed: ${err.message}`));
