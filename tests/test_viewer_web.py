@@ -460,5 +460,11 @@ def test_web_target_mode_in_browser(browser, web):
         page.locator("#mode").select_option("command")
         page.wait_for_function("() => document.body.textContent.includes('--bend-deg')")
         assert page.locator("#command-section").is_visible() and web.app.target_state is None
+        # the design menu: a file of designs/, its sliders and baseline
+        page.locator("#design").select_option("paper.toml")
+        page.wait_for_function("() => document.body.textContent.includes('loaded ')")
+        assert page.locator("#design-note").inner_text().startswith("loaded ")
+        assert page.evaluate(READ_TABLE)["1-1"] == ["14.37", "taut"]
+        assert page.get_by_label("β1 [deg]", exact=True).input_value() == "0"
     finally:
         page.close()
