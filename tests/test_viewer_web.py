@@ -135,6 +135,18 @@ def test_bad_requests_get_a_clear_json_error(web, raw, path, status, words):
     assert _request(web.url, "/api/state")[0] == 200  # the server keeps serving
 
 
+def test_a_page_that_goes_away_is_no_error(web, capfd):
+    """Connections closed mid-request or before the answer leave the server serving."""
+    import socket
+
+    host, port = web.url.removeprefix("http://").split(":")
+    for data in (b"POST /api/command HTTP/1.1\r\nContent-Length: 500\r\n\r\n{", b"GET /"):
+        with socket.create_connection((host, int(port)), timeout=60) as sock:
+            sock.sendall(data)
+    assert _request(web.url, "/api/state")[0] == 200
+    assert "Traceback" not in capfd.readouterr().err
+
+
 def test_infeasible_command_shows_message_and_nearest_feasible(web):
     bad = {"mode": "lengths", "offsets_mm": [-60.0, -60.0, 0.0, 0.0, 0.0, 0.0]}
     status, answer = _request(web.url, "/api/command", bad)

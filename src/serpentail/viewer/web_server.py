@@ -25,6 +25,7 @@ from __future__ import annotations
 import errno
 import json
 import math
+import sys
 import threading
 import time
 from dataclasses import dataclass
@@ -359,16 +360,27 @@ class WebViewerHandle:
             time.sleep(3600)
 
 
+class _Server(ThreadingHTTPServer):
+    """The HTTP server: one thread per connection; a page that goes away is no error."""
+
+    daemon_threads = True
+
+    def handle_error(self, request, client_address):
+        """Ignore a connection closed by the browser; report anything else (the base's)."""
+        if isinstance(sys.exc_info()[1], ConnectionError):
+            return
+        super().handle_error(request, client_address)
+
+
 def _bind(host: str, port: int) -> ThreadingHTTPServer:
     """Bind a server to ``port``, or to the next free one when it is busy (0: any)."""
     for k in range(1 if port == 0 else PORT_TRIES):
         try:
-            server = ThreadingHTTPServer((host, port + k if port else 0), _Handler)
+            server = _Server((host, port + k if port else 0), _Handler)
         except OSError as exc:
             if exc.errno != errno.EADDRINUSE or port + k >= 65535:
                 raise
             continue
-        server.daemon_threads = True
         return server
     raise OSError(errno.EADDRINUSE, f"ports {port}..{port + PORT_TRIES - 1} are all busy")
 
