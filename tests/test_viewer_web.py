@@ -355,6 +355,18 @@ def test_web_viewer_in_browser(browser, web):
     page.get_by_label("β1 [deg] value").press("Enter")
     _idle(page)
     assert "--bend-deg 5 0 0 0" in page.inner_text("#result")
+    # orbit the camera with the mouse (the tip moves on screen), then reset the view
+    tip = list(web.app.shown().disk_center_m[-1])
+    home = np.array(page.evaluate("p => window.serpentail.screenOf(p)", tip))
+    page.mouse.move(300, 700)
+    page.mouse.down()
+    page.mouse.move(380, 660, steps=5)
+    page.mouse.up()
+    moved = np.array(page.evaluate("p => window.serpentail.screenOf(p)", tip))
+    assert np.hypot(*(moved - home)) > 5.0, (home, moved)
+    page.locator("#reset-view").click()
+    back = np.array(page.evaluate("p => window.serpentail.screenOf(p)", tip))
+    np.testing.assert_allclose(back, home, atol=0.5)
     page.locator("#json-path").fill("serpentail_state.json")  # no machine path in the picture
     page.evaluate(
         "() => { document.activeElement.blur(); document.getElementById('panel').scrollTop = 0; }"

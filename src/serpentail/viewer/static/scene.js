@@ -180,14 +180,21 @@ export class TailView {
     }
     this.setLabel('target', null, 'target');
     this.setLabel('nearest', null, 'nearest');
-    const cam = this.camera;
-    // viser's view of the tail, moved towards the base so that the panel on the right
-    // does not hide the mount and its arrows
-    cam.position.set(0.15 * L, -1.05 * L, 0.25 * L);
-    this.controls.target.set(-0.1 * L, 0, 0.25 * L);
-    cam.near = 0.01 * L; cam.far = 50 * L;
-    this.controls.update();
+    this.camera.near = 0.01 * L;
+    this.camera.far = 50 * L;
+    this.resetView();
     this.resize();
+  }
+
+  // viser's view of the tail, moved towards the base so that the panel on the right
+  // does not hide the mount and its arrows
+  resetView() {
+    const L = this.design.length_m;
+    this.camera.up.set(1, 0, 0);
+    this.camera.position.set(0.15 * L, -1.05 * L, 0.25 * L);
+    this.controls.target.set(-0.1 * L, 0, 0.25 * L);
+    this.controls.update();
+    this.requestRender();
   }
 
   resize() {

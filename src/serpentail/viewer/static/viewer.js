@@ -281,7 +281,7 @@ function setupDesign(state, keepNote = false) {
   const chosen = menu.value;
   menu.replaceChildren(...state.designs.map((name) => Object.assign(document.createElement('option'), { value: name, textContent: name })));
   if (state.designs.includes(chosen)) menu.value = chosen;
-  $('title').innerHTML = `<b>serpentail</b> · ${state.design.name.replace(/[<>&]/g, '')}`;
+  $('title-name').textContent = state.design.name;
   $('mode-row').hidden = !state.target_mode;
   if (!keepNote) $('design-note').innerHTML = '';
   if (view) view.build(state.design);
@@ -328,6 +328,7 @@ async function main() {
   setupDesign(state);
   $('direct').addEventListener('change', () => setDirect($('direct').checked));
   $('straight').addEventListener('click', straight);
+  $('reset-view').addEventListener('click', () => view.resetView());
   $('nearest').addEventListener('click', applyNearest);
   $('mode').addEventListener('change', () => ($('mode').value === 'target' ? enterTarget() : leaveTarget()));
   $('kind').addEventListener('change', startTarget);
