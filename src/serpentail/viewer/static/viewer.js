@@ -346,6 +346,7 @@ window.serpentail = {
   last: () => last,
   // the page position [CSS px] of a point [m] of the base frame, as the camera sees it
   screenOf(point) {
+    view.camera.updateMatrixWorld();
     const p = new THREE.Vector3(...point).project(view.camera);
     const box = view.canvas.getBoundingClientRect();
     return [box.left + (p.x + 1) / 2 * box.width, box.top + (1 - p.y) / 2 * box.height];
