@@ -7,7 +7,7 @@ slack) may lie beyond a local minimum of the distance, and the search then ends 
 ``"unreachable"`` although the target is in the workspace.
 
 The atlas removes most of these false verdicts. It is the sampled workspace of the
-design (:func:`serpentail.inverse.workspace.workspace`, :data:`ATLAS_SAMPLES` seeded
+design (:func:`serpentail.inverse.workspace.workspace`, :func:`atlas_samples` seeded
 samples, every one a certified stable equilibrium), computed once per design and cached
 (:data:`ATLAS_CACHE` designs). For a target that the first searches could not reach, the
 :data:`ATLAS_SEEDS` held samples whose achieved target values lie nearest to the target
@@ -28,14 +28,38 @@ from ..design.tail import TailDesign
 from .targets import Target, target_values
 from .workspace import WorkspaceResult, workspace
 
-__all__ = ["ATLAS_CACHE", "ATLAS_SAMPLES", "ATLAS_SEEDS", "atlas", "atlas_starts"]
+__all__ = [
+    "ATLAS_CACHE",
+    "ATLAS_FULL_JOINTS",
+    "ATLAS_MIN_SAMPLES",
+    "ATLAS_SAMPLES",
+    "ATLAS_SEEDS",
+    "atlas",
+    "atlas_samples",
+    "atlas_starts",
+]
 
-#: Samples of the atlas of one design (the workspace's sampler, seed 0).
+#: Samples of the atlas of a design of up to :data:`ATLAS_FULL_JOINTS` joints (the
+#: workspace's sampler, seed 0); a design with more joints gets proportionally fewer,
+#: at least :data:`ATLAS_MIN_SAMPLES` (:func:`atlas_samples`).
 ATLAS_SAMPLES = 1024
+ATLAS_FULL_JOINTS = 12
+ATLAS_MIN_SAMPLES = 128
 #: Atlas samples that seed further searches for a target not reached otherwise.
 ATLAS_SEEDS = 12
 #: Designs whose atlas is kept in memory.
 ATLAS_CACHE = 8
+
+
+def atlas_samples(design: TailDesign) -> int:
+    """Return the atlas's number of samples for ``design``.
+
+    :data:`ATLAS_SAMPLES` up to :data:`ATLAS_FULL_JOINTS` joints, then in inverse
+    proportion to the joint count (a forward solve costs more on a longer chain), at
+    least :data:`ATLAS_MIN_SAMPLES`: 512 for 24 joints, 192 for 64.
+    """
+    scaled = ATLAS_SAMPLES * ATLAS_FULL_JOINTS // max(design.n_joints, 1)
+    return int(max(ATLAS_MIN_SAMPLES, min(ATLAS_SAMPLES, scaled)))
 
 
 @lru_cache(maxsize=ATLAS_CACHE)
@@ -49,10 +73,10 @@ def atlas(design: TailDesign) -> WorkspaceResult:
     Returns
     -------
     WorkspaceResult
-        :data:`ATLAS_SAMPLES` samples (seed 0, no tension bounds); each held sample a
+        :func:`atlas_samples` samples (seed 0, no tension bounds); each held sample a
         certified stable equilibrium with its commands, joint angles and tensions.
     """
-    return workspace(design, kind="tip", samples=ATLAS_SAMPLES, seed=0, progress=False)
+    return workspace(design, kind="tip", samples=atlas_samples(design), seed=0, progress=False)
 
 
 def _achieved(design: TailDesign, target: Target, ws: WorkspaceResult) -> np.ndarray:
