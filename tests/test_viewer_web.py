@@ -173,14 +173,45 @@ def test_design_menu_and_file(web, tmp_path):
 
 def test_json_button_writes_solve_json(web, tmp_path):
     _request(web.url, "/api/command", {"beta_deg": [4.0, 0.0]})
-    path = tmp_path / "out.json"
-    status, out = _request(web.url, "/api/json", {"path": str(path)})
+    status, out = _request(web.url, "/api/json", {"path": "out.json"})
     assert status == 200 and "wrote" in out["note"] and out["name"] == "out.json"
+    path = web.json_path.parent / "out.json"  # only into the default file's folder
     written = json.loads(path.read_text(encoding="utf-8"))
     assert written == json.loads(out["text"])
     assert written == json.loads(json.dumps(web.app.shown().equilibrium.to_dict()))
-    status, out = _request(web.url, "/api/json", {"path": str(tmp_path / "no" / "dir.json")})
-    assert status == 200 and "not written" in out["note"] and out["text"] == ""
+    # a path, a folder or another suffix is never written, wherever it points
+    for name in (str(tmp_path / "elsewhere.json"), "../up.json", "sub/dir.json", "state.txt"):
+        status, out = _request(web.url, "/api/json", {"path": name})
+        assert status == 200 and "not written" in out["note"] and out["text"] == "", name
+    assert not (tmp_path / "elsewhere.json").exists()
+    assert not (web.json_path.parent.parent / "up.json").exists()
+
+
+def test_requests_from_another_site_are_refused(web):
+    # cross-site request forgery and DNS rebinding: another page in the user's browser
+    # must not drive the server (it writes files)
+    port = web.port
+    cases = [
+        ({"Origin": "http://evil.example"}, 403),
+        ({"Host": f"evil.example:{port}", "Origin": f"http://evil.example:{port}"}, 403),
+        ({"Origin": f"http://127.0.0.1:{port}"}, 200),
+        ({"Host": f"localhost:{port}", "Origin": f"http://localhost:{port}"}, 200),
+        ({}, 200),
+    ]
+    for headers, expected in cases:
+        req = urllib.request.Request(
+            web.url + "/api/command", data=json.dumps({"beta_deg": [1.0, 0.0]}).encode()
+        )
+        for key, value in headers.items():
+            req.add_header(key, value)
+        try:
+            with urllib.request.urlopen(req, timeout=600) as response:
+                status, body = response.status, json.loads(response.read())
+        except urllib.error.HTTPError as exc:
+            status, body = exc.code, json.loads(exc.read())
+        assert status == expected, (headers, body)
+        if expected == 403:
+            assert "is not this server" in body["error"]
 
 
 def test_target_mode_api(web):
@@ -374,7 +405,7 @@ def test_web_viewer_in_browser(browser, web):
     page.screenshot(path=str(ARTEFACTS / "viewer_web.png"))
 
     # the JSON button writes what `serpentail solve --json` prints, and offers a download
-    page.locator("#json-path").fill(str(web.json_path))
+    page.locator("#json-path").fill(web.json_path.name)
     with page.expect_download() as download:
         page.locator("#write-json").click()
     assert download.value.suggested_filename == web.json_path.name

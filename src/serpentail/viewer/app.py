@@ -202,7 +202,8 @@ class _Viewer:
         self.direct.on_update(lambda _: self._direct_changed())
         reset.on_click(lambda _: self._reset())
         with gui.add_folder("Export", order=6):
-            self.json_path = gui.add_text("JSON file", str(json_path))
+            self.json_folder = json_path.parent  # the button writes only here
+            self.json_path = gui.add_text("JSON file", json_path.name)
             write = gui.add_button("write JSON (as solve --json)")
             self.json_note = gui.add_markdown("")
         write.on_click(self._write_json)
@@ -490,7 +491,14 @@ class _Viewer:
                 self.json_note.content = "no result to write: " + (desc.message if desc else "")
                 return
             text = solve_json_text(eq) + "\n"
-            path = Path(self.json_path.value.strip() or "serpentail_state.json")
+            name = self.json_path.value.strip() or "serpentail_state.json"
+            if Path(name).name != name or name in (".", "..") or not name.endswith(".json"):
+                self.json_note.content = (
+                    f"**not written:** {name}: give a file name ending in .json (no "
+                    f"folders); it is written in `{self.json_folder.resolve()}`"
+                )
+                return
+            path = self.json_folder / name
             try:
                 write_atomic(path, text)
             except OSError as exc:

@@ -81,7 +81,8 @@ class WebViewer:
     designs_dir : path or None
         Folder whose ``*.toml`` files the design menu offers.
     json_path : path
-        Default file of the "write JSON" button.
+        Default file of the "write JSON" button; the button writes only into its folder
+        (:meth:`write_json`).
     """
 
     def __init__(self, design: TailDesign, designs_dir=None, json_path="serpentail_state.json"):
@@ -143,7 +144,7 @@ class WebViewer:
                 },
                 "designs": [PAPER_ENTRY, *self.files],
                 "target_mode": self.solve_inverse is not None,
-                "json_path": str(self.json_path),
+                "json_path": self.json_path.name,
                 "answer": self.answer(),
             }
 
@@ -220,9 +221,20 @@ class WebViewer:
     def write_json(self, payload) -> dict:
         """Answer ``POST /api/json``: write the result shown as ``solve --json`` prints it.
 
-        Returns ``{"note", "text", "name"}`` (``text`` is empty when nothing was written).
+        The page names a file, not a path: it is written into the folder of the default
+        ``json_path``, and only a name ending in ``.json`` without folders is accepted, so
+        that a request can never write elsewhere on the machine.  Returns ``{"note",
+        "text", "name"}`` (``text`` is empty when nothing was written).
         """
         path_text = payload.get("path", "") if isinstance(payload, dict) else ""
+        name = str(path_text).strip() or self.json_path.name
+        folder = self.json_path.parent
+        if Path(name).name != name or name in (".", "..") or not name.endswith(".json"):
+            note = (
+                f"<b>not written:</b> {_escape(name)!s}: give a file name ending in .json "
+                f"(no folders); it is written in <code>{_escape(str(folder.resolve()))}</code>"
+            )
+            return {"note": note, "text": "", "name": ""}
         with self.lock:
             desc = self.shown()
             eq = desc.equilibrium if desc is not None else None
@@ -230,7 +242,7 @@ class WebViewer:
                 msg = desc.message if desc is not None else ""
                 return {"note": "no result to write: " + _escape(msg), "text": "", "name": ""}
             text = solve_json_text(eq) + "\n"
-            path = Path(str(path_text).strip() or "serpentail_state.json")
+            path = folder / name
             try:
                 write_atomic(path, text)
             except OSError as exc:
@@ -245,6 +257,9 @@ def _escape(text: str) -> str:
 
     return html.escape(text, quote=False)
 
+
+#: The names of this machine a local-only server answers to.
+LOCAL_NAMES = frozenset({"127.0.0.1", "localhost", "::1", "[::1]"})
 
 ROUTES = {
     "/api/command": WebViewer.command,
@@ -291,8 +306,30 @@ class _Handler(BaseHTTPRequestHandler):
         kind = CONTENT_TYPES.get(file.suffix, "application/octet-stream")
         self._send(200, file.read_bytes(), kind)
 
+    def _foreign(self) -> str | None:
+        """Say why a request does not come from this server's own page, or None.
+
+        A page of another site in the user's browser can send requests to a local server
+        (cross-site request forgery), and a name that resolves to it can carry another
+        site's page to it (DNS rebinding).  So a request whose ``Origin`` is not the page
+        of the ``Host`` it was sent to is refused, and, while the server listens on this
+        machine only, so is one whose ``Host`` is not a local name.  Requests without an
+        ``Origin`` (scripts, curl) pass that test.
+        """
+        host = self.headers.get("Host") or ""
+        name = host.rsplit(":", 1)[0] if host.count(":") == 1 or "]:" in host else host
+        if self.server.server_address[0] in LOCAL_NAMES and name not in LOCAL_NAMES:
+            return f"Host: {host!r} is not this server (it listens on this machine only)"
+        origin = self.headers.get("Origin")
+        if origin is not None and origin != f"http://{host}":
+            return f"Origin: {origin!r} is not this server's page (http://{host})"
+        return None
+
     def do_POST(self):  # noqa: N802 -- the base class's name
-        """Answer an API request; a bad one gets 400 and ``{"error": message}``."""
+        """Answer an API request; a bad one gets 400 and ``{"error": message}``.
+
+        A request from another site's page is refused with 403 (:meth:`_foreign`).
+        """
         path = self.path.split("?", 1)[0]
         route = ROUTES.get(path)
         try:
@@ -303,6 +340,9 @@ class _Handler(BaseHTTPRequestHandler):
             self.close_connection = True
             return self._json(400, {"error": f"Content-Length: must be 0..{MAX_BODY} bytes"})
         raw = self.rfile.read(size)
+        foreign = self._foreign()
+        if foreign is not None:
+            return self._json(403, {"error": foreign})
         if route is None:
             return self._json(404, {"error": f"no such request: POST {path}"})
         started = time.perf_counter()
