@@ -211,6 +211,8 @@ def solve_inverse(
                 first = other
             if first.status == "ok":
                 break
+    if first.status != "ok":
+        first = _cold_checked(design, first, tol)
     if first.reached_cold or not prefer_cold or first.status != "ok":
         return first
     floor = max(lo_n, PRETENSION_N)
@@ -223,6 +225,22 @@ def solve_inverse(
     if second.status == "ok" and second.reached_cold:
         return _with_bounds(second, lo_n)
     return first
+
+
+def _cold_checked(design, result: InverseResult, tol) -> InverseResult:
+    """Return ``result`` with ``reached_cold`` decided by a cold solve of its commands.
+
+    For an answer that misses its target, whose family members were verified from their
+    own configuration only (one cold solve per answer instead of one per start).
+    """
+    import dataclasses
+
+    eq = result.equilibrium
+    cold = solve_statics(design, result.commanded_lengths_m, tolerances=tol)
+    reached = bool(
+        eq.success and cold.success and np.max(np.abs(cold.q - eq.q)) <= REACHED_COLD_TOL_RAD
+    )
+    return dataclasses.replace(result, reached_cold=reached)
 
 
 def _with_bounds(result: InverseResult, lo_n: float) -> InverseResult:
@@ -380,6 +398,13 @@ def _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m,
     cmd = lengths + np.where(slack, SLACK_MARGIN_M, 0.0)
     if self_mirror:
         cmd = symmetric_commands(design, target, q, cmd)
+    if planned > tolerance_m:
+        # a missed target (unreachable from this start): verified from q only; whether a
+        # cold solve reaches it is decided once, for the answer returned (_cold_checked)
+        eq = solve_statics(design, cmd, initial=q, tolerances=tol)
+        return verdict(
+            design, target, eq, cmd, planned, at_bound, grad, lo_n, hi_n, tolerance_m, False, it
+        )
     cold = solve_statics(design, cmd, tolerances=tol)
     reached_cold = bool(cold.success and np.max(np.abs(cold.q - q)) <= REACHED_COLD_TOL_RAD)
     # a cold solve that reaches the planned point verifies it (one solve instead of two)
@@ -389,14 +414,11 @@ def _solve_family_member(design, target, q0, t0, sign0, lo_n, hi_n, tolerance_m,
         eq = cold
     else:
         eq = solve_statics(design, cmd, initial=q, tolerances=tol)
-    if planned <= tolerance_m:
-        polished, new = _polish(design, target, eq, cmd, tolerance_m, tol)
-        if polished is not eq:
-            eq, cmd = polished, new
-            cold = solve_statics(design, cmd, tolerances=tol)
-            reached_cold = bool(
-                cold.success and np.max(np.abs(cold.q - eq.q)) <= REACHED_COLD_TOL_RAD
-            )
+    polished, new = _polish(design, target, eq, cmd, tolerance_m, tol)
+    if polished is not eq:
+        eq, cmd = polished, new
+        cold = solve_statics(design, cmd, tolerances=tol)
+        reached_cold = bool(cold.success and np.max(np.abs(cold.q - eq.q)) <= REACHED_COLD_TOL_RAD)
     return verdict(
         design, target, eq, cmd, planned, at_bound, grad, lo_n, hi_n, tolerance_m, reached_cold, it
     )
