@@ -170,6 +170,38 @@ def _with_gravity(params, g):
 
 
 @njit(cache=True)
+def _predict(q_start, q, q_prev, s_prev, s, s_next, on):
+    """Set ``q_start`` to the secant predictor at ``s_next`` (or to ``q``).
+
+    The last two accepted points ``q_prev`` (at ``s_prev``, negative if there is none)
+    and ``q`` (at ``s``), extrapolated linearly, when both steps lie on one half of the
+    path (gravity growing, or the cables reeled in: the path has a corner at 0.5).
+    """
+    q_start[:] = q
+    if on and s_prev >= 0.0 and (s_prev >= 0.5 or s_next <= 0.5):
+        rate = (s_next - s) / (s - s_prev)
+        for j in range(q.shape[0]):
+            q_start[j] += rate * (q[j] - q_prev[j])
+
+
+@njit(cache=True)
+def _next_step(ds, taken, jump, easy, halved, control):
+    """Return the step after an accepted one of ``taken`` that moved a joint by ``jump``.
+
+    Doubled (up to ``control[4]``) if the step was ``easy`` and, with ``control[6]``,
+    the step tried before it was not rejected (``halved``); with ``control[5] > 0``, at
+    most as long as moves the joints by ``control[5] * control[2]`` at the last step's
+    rate (the move is about proportional to the step on a branch), and not below
+    ``control[1]``.
+    """
+    if easy and not (halved and control[6] > 0.0):
+        ds = min(2.0 * ds, control[4])
+    if control[5] > 0.0 and 0.0 < jump <= control[2]:
+        ds = min(ds, max(control[5] * control[2] * taken / jump, control[1]))
+    return ds
+
+
+@njit(cache=True)
 def continuation_steps_kernel(
     state, q, active, stops, slack, lcmd, params, tols, caps, control, snaps_s, snaps_q
 ):
@@ -183,8 +215,12 @@ def continuation_steps_kernel(
     a step that converges and moves no joint by more than ``control[2]`` (or, once
     ``ds <= control[3]``, any converged step: a jump over a fold, recorded) is
     accepted, and doubles the next one (up to ``control[4]``) if it took at most
-    ``caps[3]`` iterations; any other is halved.  The same arithmetic as that Python
-    loop, so the same path, without its per-step overhead.
+    ``caps[3]`` iterations and (with ``control[6]``) the step tried before it was not
+    rejected; any other is halved.  With ``control[5] > 0`` each step starts from the
+    secant predictor (the last two accepted points extrapolated to ``s + ds``, when
+    both steps lie on one half of the path and no snap-through lies between them), and
+    the next step is at most as long as moves the joints by ``control[5] * control[2]``
+    at the last step's rate (never below ``control[1]``).
 
     Parameters
     ----------
@@ -202,8 +238,9 @@ def continuation_steps_kernel(
     caps : ndarray (5,) of int64
         Active-set changes, Newton iterations per solve and per step, the iterations
         of an easy step, and the most steps.
-    control : ndarray (5,)
-        ``MIN_STEP, RETRY_STEP, MAX_STEP_RAD, FOLD_STEP, LARGEST_STEP``.
+    control : ndarray (7,)
+        ``MIN_STEP, RETRY_STEP, MAX_STEP_RAD, FOLD_STEP, LARGEST_STEP, PREDICTED_MOVE,
+        NO_GROWTH_AFTER_REJECTION`` (of :mod:`serpentail.statics.continuation`).
     snaps_s : ndarray (K, 3)
         Rows ``s, s_before, jump_rad`` of the snap-throughs, filled from row
         ``state[4]`` on (``K`` at least the steps left: one snap-through a step).
@@ -223,6 +260,11 @@ def continuation_steps_kernel(
     gravity = params.gravity_m_s2
     n_j = q.shape[0]
     code = PATH_DONE
+    # the secant predictor: the last two accepted points (none yet after a retry)
+    q_prev = q.copy()
+    s_prev = -1.0
+    q_start = q.copy()
+    halved = False  # the last step tried was rejected
     while s < 1.0:
         if steps >= caps[4]:
             code = PATH_TOO_MANY_STEPS
@@ -234,8 +276,9 @@ def continuation_steps_kernel(
         g = gravity * min(1.0, 2.0 * s_next)
         reel = max(0.0, 2.0 * s_next - 1.0)
         lengths = lcmd.copy() if reel >= 1.0 else slack + reel * (lcmd - slack)
+        _predict(q_start, q, q_prev, s_prev, s, s_next, control[5] > 0.0)
         res = continuation_step_kernel(
-            q.copy(),
+            q_start,
             active.copy(),
             stops.copy(),
             lengths,
@@ -262,13 +305,20 @@ def continuation_steps_kernel(
                 snaps_q[n_snaps, 0, :] = q
                 snaps_q[n_snaps, 1, :] = res.q
                 n_snaps += 1
+            taken = s_next - s
+            if jump > control[2]:
+                s_prev = -1.0  # no secant across a snap-through
+            else:
+                q_prev[:] = q
+                s_prev = s
             q[:] = res.q
             active[:] = res.active
             stops[:] = res.stop_sign
             s = s_next
-            if res.nit <= caps[3]:
-                ds = min(2.0 * ds, control[4])
+            ds = _next_step(ds, taken, jump, res.nit <= caps[3], halved, control)
+            halved = False
         else:
             ds *= 0.5
+            halved = True
     state[0], state[1], state[2], state[3], state[4] = s, ds, steps, nit, n_snaps
     return code

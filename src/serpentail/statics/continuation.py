@@ -82,8 +82,10 @@ FOLD_STEP = 1.0 / 1024
 MIN_STEP = 1e-7
 #: Most steps (accepted or not) of one continuation.
 MAX_STEPS = 400
-#: First step, and largest step, in path parameter.
-FIRST_STEP, LARGEST_STEP = 0.25, 0.5
+#: First step, and largest step, in path parameter (the first step is short: the
+#: predictor's step control lengthens it after one step, where a long first step that
+#: fails costs its whole iteration cap, :data:`STEP_TOTAL_ITERATIONS`).
+FIRST_STEP, LARGEST_STEP = 1.0 / 16, 0.5
 #: A step this short that fails is retried from the active set read off the last point,
 #: then skipped over by up to :data:`SKIPS` steps of :data:`SKIP_STEP`.
 RETRY_STEP = 1.0 / 4096
@@ -98,8 +100,11 @@ SKIPS, SKIP_STEP = 4, 1.0 / 64
 FAILED_RETRIES = 1
 #: Newton iterations allowed in each solve of a step.
 STEP_NEWTON_ITERATIONS = 20
-#: Newton iterations allowed in a whole step (every active-set change included).
-STEP_TOTAL_ITERATIONS = 200
+#: Newton iterations allowed in a whole step (every active-set change included).  A step
+#: from the predicted point converges in a few (6 on average over the general suite);
+#: one that has not after this many is failing, and near a fold the failed steps are
+#: most of the continuation's time (benchmarks/dev_continuation_profile.py).
+STEP_TOTAL_ITERATIONS = 60
 #: Newton iterations of each solve, and of the whole step, when jumping a fold (the
 #: longest jump of the general suite, ``serpentail bench --suite general``, took 652; a
 #: failed one costs the whole cap, several of them per failed step).
@@ -108,6 +113,13 @@ FOLD_NEWTON_ITERATIONS, FOLD_TOTAL_ITERATIONS = 60, 800
 BIFURCATION_STEP_RAD = 0.05
 #: A step that converges within this many Newton iterations doubles the next one.
 EASY_ITERATIONS = 8
+#: The next step is at most as long as moves the joints by this fraction of
+#: :data:`MAX_STEP_RAD`, extrapolated from the last step's move (about proportional to
+#: the step on a branch), and starts from the secant predictor (0: neither).
+PREDICTED_MOVE = 0.5
+#: Whether a step accepted right after a rejected one keeps its length instead of
+#: doubling (which, near a fold, would only repeat the rejected step).
+NO_GROWTH_AFTER_REJECTION = True
 
 
 @dataclass(frozen=True)
@@ -226,7 +238,17 @@ def continuation(
         [max_changes, STEP_NEWTON_ITERATIONS, STEP_TOTAL_ITERATIONS, EASY_ITERATIONS, max_steps],
         dtype=np.int64,
     )
-    control = np.array([MIN_STEP, RETRY_STEP, MAX_STEP_RAD, FOLD_STEP, LARGEST_STEP])
+    control = np.array(
+        [
+            MIN_STEP,
+            RETRY_STEP,
+            MAX_STEP_RAD,
+            FOLD_STEP,
+            LARGEST_STEP,
+            PREDICTED_MOVE,
+            float(NO_GROWTH_AFTER_REJECTION),
+        ]
+    )
     snaps_s = np.empty((max_steps, 3))
     snaps_q = np.empty((max_steps, 2, n_j))
     while True:
