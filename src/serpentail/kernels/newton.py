@@ -23,8 +23,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .cholesky import augmented_kkt_solve_kernel, cholesky_kernel
 from .energy import GRADIENT, HESSIAN, evaluate_kernel, lagrangian_hessian_kernel
 from .linalg import (
+    LAPACK_MIN_SIZE,
     constraint_normals_kernel,
     is_positive_definite_kernel,
     least_squares_kernel,
@@ -53,6 +55,13 @@ INERTIA_FLOOR_REL = 1e-8
 AUGMENTATION = 10.0
 #: Weight of length errors against moment errors in the KKT-residual merit [N].
 KAPPA_N = 100.0
+#: From this many free joints on, a step whose augmented Hessian has a Cholesky factor
+#: is solved on that factor (:func:`.cholesky.augmented_kkt_solve_kernel`) instead of
+#: by an LU factorization of the KKT matrix (docs/performance.md, "General designs"):
+#: where the LU is LAPACK's, on the long tails.  Below, the inline LU stays: its cost
+#: is small there, and a different round-off changes which side of a mirror-symmetric
+#: bifurcation a warm step falls to (tests/test_continuation.py's chain).
+CHOLESKY_KKT_MIN_FREE = LAPACK_MIN_SIZE + 1
 
 NEWTON_CONVERGED, NEWTON_FAILED, NEWTON_HIT = 0, 1, 2
 #: Newton iterations per active set in :func:`active_set_kernel` (a numpy integer, not a
@@ -84,17 +93,19 @@ def _inertia_shift(hl, z):
 
 
 @njit(cache=True)
-def _augmented_is_positive_definite(hl, jaf):
+def _augmented_factor(hl, jaf):
     """Test (sufficient) that ``hl`` is positive definite on the null space of ``jaf``.
 
     The test: ``hl + sigma jaf^T jaf`` has a Cholesky factor (then ``z^T hl z > 0`` for
     every ``z`` with ``jaf z = 0``; Finsler's lemma gives the converse for ``sigma`` large
     enough).  One Cholesky factorization instead of a null-space basis and a projected
-    matrix; a False answer only means that the exact test decides.
+    matrix; a False answer only means that the exact test decides.  Returns ``(ok,
+    ell, sigma)``: the factor (of the augmented matrix less the test's floor) and the
+    weight, which :func:`.cholesky.augmented_kkt_solve_kernel` solves the step on.
     """
     nf, na = hl.shape[0], jaf.shape[0]
     if nf == 0:
-        return True
+        return True, np.zeros((0, 0)), 0.0
     big = 0.0
     for f in range(nf):
         big = max(big, abs(hl[f, f]))
@@ -105,10 +116,46 @@ def _augmented_is_positive_definite(hl, jaf):
             s += jaf[c, f] * jaf[c, f]
         rows = max(rows, s)
     aug = hl.copy()
+    sigma = 0.0
     if na > 0 and rows > 0.0:
         sigma = AUGMENTATION * max(big, 1e-300) / rows
         aug += sigma * (jaf.T @ jaf)
-    return is_positive_definite_kernel(aug, INERTIA_FLOOR_REL * max(1.0, big))
+    ok, ell = cholesky_kernel(aug, INERTIA_FLOOR_REL * max(1.0, big))
+    return ok, ell, sigma
+
+
+@njit(cache=True)
+def _kkt_step(hl, jaf, shift, factored, ell, sigma, r1, r2, kkt):
+    """Solve the Newton step's KKT system ``[hl + shift I, J^T; J, 0] step = -[r1; r2]``.
+
+    On the augmented Hessian's Cholesky factor when the positive-definiteness test made
+    one (``factored``, then ``shift = 0``) and there are at least
+    :data:`CHOLESKY_KKT_MIN_FREE` free joints; otherwise, or if that solve is not clean,
+    by LU of the KKT matrix assembled in ``kkt`` (``(nf + na)`` square, overwritten).
+    """
+    nf, na = hl.shape[0], jaf.shape[0]
+    b1 = np.empty(nf)
+    b2 = np.empty(na)
+    for f in range(nf):
+        b1[f] = -r1[f]
+    for c in range(na):
+        b2[c] = -r2[c]
+    if factored and nf >= CHOLESKY_KKT_MIN_FREE:
+        step, solved = augmented_kkt_solve_kernel(hl, jaf, ell, sigma, b1, b2)
+        if solved:
+            return step
+    kkt[:, :] = 0.0
+    for f in range(nf):
+        for g in range(nf):
+            kkt[f, g] = hl[f, g]
+        kkt[f, f] += shift
+        for c in range(na):
+            kkt[f, nf + c] = jaf[c, f]
+            kkt[nf + c, f] = jaf[c, f]
+    rhs = np.empty(nf + na)
+    rhs[:nf] = b1
+    rhs[nf:] = b2
+    return solve_kernel(kkt, rhs)
 
 
 @njit(cache=True)
@@ -223,24 +270,12 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
         for f in range(nf):
             for g in range(nf):
                 hl[f, g] = hl_all[free_idx[f], free_idx[g]]
-        if _augmented_is_positive_definite(hl, jaf):
+        factored, ell, sigma = _augmented_factor(hl, jaf)
+        if factored:
             shift = 0.0  # the cheap sufficient test: no shift, the pure Newton step
         else:
             shift = _inertia_shift(hl, null_space_kernel(jaf, nf))
-        kkt[:, :] = 0.0
-        for f in range(nf):
-            for g in range(nf):
-                kkt[f, g] = hl[f, g]
-            kkt[f, f] += shift
-            for c in range(na):
-                kkt[f, nf + c] = jaf[c, f]
-                kkt[nf + c, f] = jaf[c, f]
-        rhs = np.empty(nf + na)
-        for f in range(nf):
-            rhs[f] = -r1[f]
-        for c in range(na):
-            rhs[nf + c] = -r2[c]
-        step = solve_kernel(kkt, rhs)
+        step = _kkt_step(hl, jaf, shift, factored, ell, sigma, r1, r2, kkt)
         dq = step[:nf]
         dt = step[nf:]
         big = _absmax(dq)
