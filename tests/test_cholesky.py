@@ -1,4 +1,5 @@
-"""The Newton step's KKT solve on the augmented Hessian's Cholesky factor.
+"""The Newton step's KKT solve on the augmented Hessian's Cholesky factor, and its reduced
+Hessian on the constraints' null space.
 
 Against an independent dense solve (numpy's LU) of the same KKT system, on both sides
 of the size where the factor comes from LAPACK instead of the inline loops, with and
@@ -75,3 +76,27 @@ def test_dependent_normals_ask_for_the_lu_fallback():
     assert ok
     _, clean = augmented_kkt_solve_kernel(hl, jac, ell, sigma, rng.normal(size=n), np.ones(2))
     assert not clean
+
+
+@pytest.mark.parametrize(
+    "n, m", [(10, 2), (LAPACK_MIN_SIZE + 5, 0), (LAPACK_MIN_SIZE + 5, 3), (90, 6)]
+)
+def test_reduced_hessian_has_the_eigenvalues_of_the_projection_on_the_null_space(n, m):
+    """The inertia correction's reduced Hessian (Householder reflections from both sides
+    above LAPACK_MIN_SIZE) against scipy's null space basis and two explicit products:
+    the same matrix in another orthonormal basis, so the same eigenvalues."""
+    from scipy.linalg import null_space
+
+    from serpentail.kernels.newton import _reduced_hessian
+
+    rng = np.random.default_rng(n + m)
+    a = rng.normal(size=(n, n))
+    hl = a + a.T
+    jac = rng.normal(size=(m, n))
+    reduced = _reduced_hessian(hl, jac)
+    z = null_space(jac) if m else np.eye(n)
+    assert reduced.shape == (n - m, n - m)
+    np.testing.assert_allclose(reduced, reduced.T, atol=1e-12 * n)
+    np.testing.assert_allclose(
+        np.linalg.eigvalsh(reduced), np.linalg.eigvalsh(z.T @ hl @ z), atol=1e-11 * n
+    )

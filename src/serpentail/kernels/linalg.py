@@ -11,6 +11,7 @@ from numba import njit
 
 __all__ = [
     "constraint_normals_kernel",
+    "householder_vectors_kernel",
     "solve_kernel",
     "least_squares_kernel",
     "is_positive_definite_kernel",
@@ -65,6 +66,32 @@ def _null_space_qr(a, n):
     ``ok`` is False when ``a`` is not clearly of full row rank (the caller then uses the
     SVD).
     """
+    vs, ok = householder_vectors_kernel(a, n)
+    if not ok:
+        return np.zeros((n, 0)), False
+    m = a.shape[0]
+    # Q = H_0 H_1 ... H_{m-1}; the null space is spanned by its last n - m columns
+    z = np.zeros((n, n - m))
+    for c in range(n - m):
+        z[m + c, c] = 1.0
+    for k in range(m - 1, -1, -1):
+        for c in range(n - m):
+            dot = 0.0
+            for i in range(k, n):
+                dot += vs[k, i] * z[i, c]
+            for i in range(k, n):
+                z[i, c] -= 2.0 * dot * vs[k, i]
+    return z, True
+
+
+@njit(cache=True)
+def householder_vectors_kernel(a, n):
+    """Return the unit Householder vectors ``(m, n)`` of a column-pivoted QR of ``a^T``.
+
+    ``Q = H_0 ... H_{m-1}`` with ``H_k = I - 2 v_k v_k^T``: its last ``n - m`` columns
+    span the null space of ``a`` (m, n).  ``ok`` is False when ``a`` is not clearly of
+    full row rank.
+    """
     m = a.shape[0]
     r = np.ascontiguousarray(a.T).copy()  # (n, m)
     vs = np.zeros((m, n))
@@ -89,7 +116,7 @@ def _null_space_qr(a, n):
         if first < 0.0:
             first = alpha
         if alpha <= 1e3 * RANK_RTOL * first or alpha == 0.0:
-            return np.zeros((n, 0)), False
+            return vs, False
         if r[k, k] > 0:
             alpha = -alpha
         vnorm2 = 0.0
@@ -111,18 +138,7 @@ def _null_space_qr(a, n):
                 norms[j] += r[i, j] * r[i, j]
         vs[k, :k] = 0.0
         vs[k, k:] /= np.sqrt(vnorm2)
-    # Q = H_0 H_1 ... H_{m-1}; the null space is spanned by its last n - m columns
-    z = np.zeros((n, n - m))
-    for c in range(n - m):
-        z[m + c, c] = 1.0
-    for k in range(m - 1, -1, -1):
-        for c in range(n - m):
-            dot = 0.0
-            for i in range(k, n):
-                dot += vs[k, i] * z[i, c]
-            for i in range(k, n):
-                z[i, c] -= 2.0 * dot * vs[k, i]
-    return z, True
+    return vs, True
 
 
 @njit(cache=True)

@@ -28,6 +28,7 @@ from .energy import ENERGY, GRADIENT, HESSIAN, evaluate_kernel, lagrangian_hessi
 from .linalg import (
     LAPACK_MIN_SIZE,
     constraint_normals_kernel,
+    householder_vectors_kernel,
     is_positive_definite_kernel,
     least_squares_kernel,
     multipliers_kernel,
@@ -70,18 +71,59 @@ NEWTON_MAX_ITER = np.int64(60)
 
 
 @njit(cache=True)
-def _inertia_shift(hl, z):
-    """Return the diagonal shift that makes ``hl`` positive definite on the span of ``z``.
+def _reduced_hessian(hl, jaf):
+    """Return ``z^T hl z`` for an orthonormal basis ``z`` of the null space of ``jaf``.
 
-    ``z`` is a null space basis of the active normals.  The shift is zero near a stable
-    equilibrium, so Newton keeps its quadratic convergence there; elsewhere the shifted
-    step is a descent step, which keeps the iteration from climbing towards saddles and
-    maxima (the idea of IPOPT's inertia correction).  ``z`` may lag the iterate by a few
-    steps: the shift only chooses the step, the final check of every result is exact.
+    Above :data:`LAPACK_MIN_SIZE` free joints, from the Householder QR of ``jaf^T``
+    that gives ``z`` (:func:`~serpentail.kernels.linalg.householder_vectors_kernel`):
+    the trailing block of ``Q^T hl Q``, the reflections applied from both sides in
+    ``O(m n^2)``, instead of the two products with ``z`` in ``O(n^3)``; the same matrix
+    in another orthonormal basis, so the same eigenvalues.  Otherwise (and for
+    dependent normals) the products with the basis of
+    :func:`~serpentail.kernels.linalg.null_space_kernel`.
     """
-    if hl.shape[0] == 0 or z.shape[1] == 0:
+    nf, na = hl.shape[0], jaf.shape[0]
+    if nf > LAPACK_MIN_SIZE and na == 0:
+        return hl.copy()
+    if nf > LAPACK_MIN_SIZE and na < nf:
+        vs, ok = householder_vectors_kernel(jaf, nf)
+        if ok:
+            a = hl.copy()
+            p = np.empty(nf)
+            for k in range(na):
+                v = vs[k]
+                for i in range(nf):  # p = a v (v is zero above k)
+                    acc = 0.0
+                    for j in range(k, nf):
+                        acc += a[i, j] * v[j]
+                    p[i] = acc
+                c = 0.0
+                for j in range(k, nf):
+                    c += v[j] * p[j]
+                # H a H = a - 2 v p^T - 2 p v^T + 4 c v v^T, with H = I - 2 v v^T
+                for i in range(nf):
+                    for j in range(nf):
+                        a[i, j] += 4.0 * c * v[i] * v[j] - 2.0 * (v[i] * p[j] + p[i] * v[j])
+            return np.ascontiguousarray(a[na:, na:])
+    z = null_space_kernel(jaf, nf)
+    if z.shape[1] == 0:
+        return np.zeros((0, 0))
+    return z.T @ hl @ z
+
+
+@njit(cache=True)
+def _inertia_shift(reduced):
+    """Return the diagonal shift that makes ``hl`` positive definite on the null space.
+
+    ``reduced`` is ``hl`` on the null space of the active normals
+    (:func:`_reduced_hessian`).  The shift is zero near a stable equilibrium, so Newton
+    keeps its quadratic convergence there; elsewhere the shifted step is a descent
+    step, which keeps the iteration from climbing towards saddles and maxima (the idea
+    of IPOPT's inertia correction).  The normals may lag the iterate by a few steps:
+    the shift only chooses the step, the final check of every result is exact.
+    """
+    if reduced.shape[0] == 0:
         return 0.0
-    reduced = z.T @ hl @ z
     big = 0.0
     for i in range(reduced.shape[0]):
         big = max(big, abs(reduced[i, i]))
@@ -274,7 +316,7 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
         if factored:
             shift = 0.0  # the cheap sufficient test: no shift, the pure Newton step
         else:
-            shift = _inertia_shift(hl, null_space_kernel(jaf, nf))
+            shift = _inertia_shift(_reduced_hessian(hl, jaf))
         step = _kkt_step(hl, jaf, shift, factored, ell, sigma, r1, r2, kkt)
         dq = step[:nf]
         dt = step[nf:]
