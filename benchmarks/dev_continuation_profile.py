@@ -59,7 +59,9 @@ def replay_steps(design, lcmd, tol):
     stops = np.zeros(n_j, dtype=np.int64)
     max_changes = default_max_changes(n_c, n_j)
     s, ds, steps = 0.0, cont.FIRST_STEP, []
-    q_prev, s_prev, predict = q.copy(), -1.0, cont.PREDICTED_MOVE
+    # (getattr: the script also replays trees from before the predictor, for comparison)
+    q_prev, s_prev, predict = q.copy(), -1.0, getattr(cont, "PREDICTED_MOVE", 0.0)
+    no_growth = getattr(cont, "NO_GROWTH_AFTER_REJECTION", False)
     halved = False
     while s < 1.0 and len(steps) < cont.MAX_STEPS and ds >= cont.MIN_STEP:
         s_next = min(1.0, s + ds)
@@ -99,7 +101,7 @@ def replay_steps(design, lcmd, tol):
             q_prev, s_prev = (q, s) if jump <= cont.MAX_STEP_RAD else (q, -1.0)
             q, active, stops = res.q.copy(), res.active.copy(), res.stop_sign.copy()
             s = s_next
-            if res.nit <= cont.EASY_ITERATIONS and not (halved and cont.NO_GROWTH_AFTER_REJECTION):
+            if res.nit <= cont.EASY_ITERATIONS and not (halved and no_growth):
                 ds = min(2.0 * ds, cont.LARGEST_STEP)
             halved = False
             if predict > 0 and 0 < jump <= cont.MAX_STEP_RAD:
