@@ -8,7 +8,8 @@ reeling them in (docs/model.md, "Which equilibrium a cold solve returns").  Its
 step-size control only chooses where the path is sampled; with steps short enough the
 samples follow the history itself.  This script follows the path of every case whose
 answer in the first ``FILE`` came from the continuation in fixed steps of ``--step``
-(no predictor, no doubling, the same Newton steps and events), and prints for each
+(no predictor, no doubling, a step halved up to four times before it is retried; the
+same Newton steps and events), and prints for each
 ``FILE`` (written by ``python benchmarks/dev_general_cpu.py --json FILE``, on any
 revision) how many of those answers have the reference's energy (1e-7 relative: the
 Newton tolerance; two different equilibria of the suite differ by 1e-3 or more), and
@@ -37,10 +38,17 @@ SAME_REL = 1e-7
 def reference_energy(design, lcmd, step: float) -> float | None:
     """Return the energy [J] at the end of the path followed in fixed steps, or None."""
     # (getattr: the last two do not exist on revisions from before the predictor)
-    names = ("FIRST_STEP", "LARGEST_STEP", "PREDICTED_MOVE", "NO_GROWTH_AFTER_REJECTION")
+    names = (
+        "FIRST_STEP",
+        "LARGEST_STEP",
+        "RETRY_STEP",
+        "PREDICTED_MOVE",
+        "NO_GROWTH_AFTER_REJECTION",
+    )
     saved = {k: getattr(cont, k, None) for k in names}
     try:
         cont.FIRST_STEP = cont.LARGEST_STEP = step
+        cont.RETRY_STEP = min(cont.FOLD_STEP, step / 16)  # four halvings before a retry
         cont.PREDICTED_MOVE, cont.NO_GROWTH_AFTER_REJECTION = 0.0, False
         path = cont.continuation(design, lcmd, Tolerances(), max_steps=int(40 / step))
     finally:
