@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from .cholesky import augmented_kkt_solve_kernel, cholesky_kernel
-from .energy import ENERGY, GRADIENT, HESSIAN, evaluate_kernel, lagrangian_hessian_kernel
+from .energy import GRADIENT, HESSIAN, evaluate_kernel, lagrangian_hessian_kernel
 from .linalg import (
     LAPACK_MIN_SIZE,
     constraint_normals_kernel,
@@ -337,16 +337,12 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
         else:
             merit0 = np.sum(r1**2) + np.sum((KAPPA_N * r2) ** 2)
         q_try = q.copy()
-        order = HESSIAN
-        for trial in range(30):
+        for _ in range(30):
             for j in range(n_j):
                 q_try[j] = q[j]
             for f in range(nf):
                 q_try[free_idx[f]] += scale * dq[f]
-            # the penalty merit needs the energy and lengths only (bit for bit those of
-            # the full evaluation): a shorter trial of a shifted step skips derivatives
-            order = HESSIAN if trial == 0 or shift == 0.0 else ENERGY
-            ev_t = evaluate_kernel(q_try, params, order)
+            ev_t = evaluate_kernel(q_try, params, HESSIAN)
             t_try = t_a + scale * dt
             r1_t, r2_t = _residual(
                 ev_t.grad, ev_t.jac, ev_t.lengths_m, lcmd, free_idx, act_idx, t_try
@@ -358,11 +354,6 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
             if merit < merit0 or scale < 1e-6:
                 break
             scale *= 0.5
-        if order != HESSIAN:  # the accepted point, with what the next iteration needs
-            ev_t = evaluate_kernel(q_try, params, HESSIAN)
-            r1_t, r2_t = _residual(
-                ev_t.grad, ev_t.jac, ev_t.lengths_m, lcmd, free_idx, act_idx, t_try
-            )
         q = q_try.copy()
         ev = ev_t
         jaf = _free_jacobian(ev.jac, free_idx, act_idx)
