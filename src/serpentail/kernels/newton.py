@@ -23,9 +23,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .cholesky import augmented_kkt_solve_kernel, cholesky_kernel
 from .energy import GRADIENT, HESSIAN, evaluate_kernel, lagrangian_hessian_kernel
 from .linalg import (
+    LAPACK_MIN_SIZE,
     constraint_normals_kernel,
+    householder_vectors_kernel,
     is_positive_definite_kernel,
     least_squares_kernel,
     multipliers_kernel,
@@ -53,6 +56,13 @@ INERTIA_FLOOR_REL = 1e-8
 AUGMENTATION = 10.0
 #: Weight of length errors against moment errors in the KKT-residual merit [N].
 KAPPA_N = 100.0
+#: From this many free joints on, a step whose augmented Hessian has a Cholesky factor
+#: is solved on that factor (:func:`.cholesky.augmented_kkt_solve_kernel`) instead of
+#: by an LU factorization of the KKT matrix (docs/performance.md, "General designs"):
+#: where the LU is LAPACK's, on the long tails.  Below, the inline LU stays: its cost
+#: is small there, and a different round-off changes which side of a mirror-symmetric
+#: bifurcation a warm step falls to (tests/test_continuation.py's chain).
+CHOLESKY_KKT_MIN_FREE = LAPACK_MIN_SIZE + 1
 
 NEWTON_CONVERGED, NEWTON_FAILED, NEWTON_HIT = 0, 1, 2
 #: Newton iterations per active set in :func:`active_set_kernel` (a numpy integer, not a
@@ -61,18 +71,59 @@ NEWTON_MAX_ITER = np.int64(60)
 
 
 @njit(cache=True)
-def _inertia_shift(hl, z):
-    """Return the diagonal shift that makes ``hl`` positive definite on the span of ``z``.
+def _reduced_hessian(hl, jaf):
+    """Return ``z^T hl z`` for an orthonormal basis ``z`` of the null space of ``jaf``.
 
-    ``z`` is a null space basis of the active normals.  The shift is zero near a stable
-    equilibrium, so Newton keeps its quadratic convergence there; elsewhere the shifted
-    step is a descent step, which keeps the iteration from climbing towards saddles and
-    maxima (the idea of IPOPT's inertia correction).  ``z`` may lag the iterate by a few
-    steps: the shift only chooses the step, the final check of every result is exact.
+    Above :data:`LAPACK_MIN_SIZE` free joints, from the Householder QR of ``jaf^T``
+    that gives ``z`` (:func:`~serpentail.kernels.linalg.householder_vectors_kernel`):
+    the trailing block of ``Q^T hl Q``, the reflections applied from both sides in
+    ``O(m n^2)``, instead of the two products with ``z`` in ``O(n^3)``; the same matrix
+    in another orthonormal basis, so the same eigenvalues.  Otherwise (and for
+    dependent normals) the products with the basis of
+    :func:`~serpentail.kernels.linalg.null_space_kernel`.
     """
-    if hl.shape[0] == 0 or z.shape[1] == 0:
+    nf, na = hl.shape[0], jaf.shape[0]
+    if nf > LAPACK_MIN_SIZE and na == 0:
+        return hl.copy()
+    if nf > LAPACK_MIN_SIZE and na < nf:
+        vs, ok = householder_vectors_kernel(jaf, nf)
+        if ok:
+            a = hl.copy()
+            p = np.empty(nf)
+            for k in range(na):
+                v = vs[k]
+                for i in range(nf):  # p = a v (v is zero above k)
+                    acc = 0.0
+                    for j in range(k, nf):
+                        acc += a[i, j] * v[j]
+                    p[i] = acc
+                c = 0.0
+                for j in range(k, nf):
+                    c += v[j] * p[j]
+                # H a H = a - 2 v p^T - 2 p v^T + 4 c v v^T, with H = I - 2 v v^T
+                for i in range(nf):
+                    for j in range(nf):
+                        a[i, j] += 4.0 * c * v[i] * v[j] - 2.0 * (v[i] * p[j] + p[i] * v[j])
+            return np.ascontiguousarray(a[na:, na:])
+    z = null_space_kernel(jaf, nf)
+    if z.shape[1] == 0:
+        return np.zeros((0, 0))
+    return z.T @ hl @ z
+
+
+@njit(cache=True)
+def _inertia_shift(reduced):
+    """Return the diagonal shift that makes ``hl`` positive definite on the null space.
+
+    ``reduced`` is ``hl`` on the null space of the active normals
+    (:func:`_reduced_hessian`).  The shift is zero near a stable equilibrium, so Newton
+    keeps its quadratic convergence there; elsewhere the shifted step is a descent
+    step, which keeps the iteration from climbing towards saddles and maxima (the idea
+    of IPOPT's inertia correction).  The normals may lag the iterate by a few steps:
+    the shift only chooses the step, the final check of every result is exact.
+    """
+    if reduced.shape[0] == 0:
         return 0.0
-    reduced = z.T @ hl @ z
     big = 0.0
     for i in range(reduced.shape[0]):
         big = max(big, abs(reduced[i, i]))
@@ -84,17 +135,19 @@ def _inertia_shift(hl, z):
 
 
 @njit(cache=True)
-def _augmented_is_positive_definite(hl, jaf):
+def _augmented_factor(hl, jaf):
     """Test (sufficient) that ``hl`` is positive definite on the null space of ``jaf``.
 
     The test: ``hl + sigma jaf^T jaf`` has a Cholesky factor (then ``z^T hl z > 0`` for
     every ``z`` with ``jaf z = 0``; Finsler's lemma gives the converse for ``sigma`` large
     enough).  One Cholesky factorization instead of a null-space basis and a projected
-    matrix; a False answer only means that the exact test decides.
+    matrix; a False answer only means that the exact test decides.  Returns ``(ok,
+    ell, sigma)``: the factor (of the augmented matrix less the test's floor) and the
+    weight, which :func:`.cholesky.augmented_kkt_solve_kernel` solves the step on.
     """
     nf, na = hl.shape[0], jaf.shape[0]
     if nf == 0:
-        return True
+        return True, np.zeros((0, 0)), 0.0
     big = 0.0
     for f in range(nf):
         big = max(big, abs(hl[f, f]))
@@ -105,10 +158,46 @@ def _augmented_is_positive_definite(hl, jaf):
             s += jaf[c, f] * jaf[c, f]
         rows = max(rows, s)
     aug = hl.copy()
+    sigma = 0.0
     if na > 0 and rows > 0.0:
         sigma = AUGMENTATION * max(big, 1e-300) / rows
         aug += sigma * (jaf.T @ jaf)
-    return is_positive_definite_kernel(aug, INERTIA_FLOOR_REL * max(1.0, big))
+    ok, ell = cholesky_kernel(aug, INERTIA_FLOOR_REL * max(1.0, big))
+    return ok, ell, sigma
+
+
+@njit(cache=True)
+def _kkt_step(hl, jaf, shift, factored, ell, sigma, r1, r2, kkt):
+    """Solve the Newton step's KKT system ``[hl + shift I, J^T; J, 0] step = -[r1; r2]``.
+
+    On the augmented Hessian's Cholesky factor when the positive-definiteness test made
+    one (``factored``, then ``shift = 0``) and there are at least
+    :data:`CHOLESKY_KKT_MIN_FREE` free joints; otherwise, or if that solve is not clean,
+    by LU of the KKT matrix assembled in ``kkt`` (``(nf + na)`` square, overwritten).
+    """
+    nf, na = hl.shape[0], jaf.shape[0]
+    b1 = np.empty(nf)
+    b2 = np.empty(na)
+    for f in range(nf):
+        b1[f] = -r1[f]
+    for c in range(na):
+        b2[c] = -r2[c]
+    if factored and nf >= CHOLESKY_KKT_MIN_FREE:
+        step, solved = augmented_kkt_solve_kernel(hl, jaf, ell, sigma, b1, b2)
+        if solved:
+            return step
+    kkt[:, :] = 0.0
+    for f in range(nf):
+        for g in range(nf):
+            kkt[f, g] = hl[f, g]
+        kkt[f, f] += shift
+        for c in range(na):
+            kkt[f, nf + c] = jaf[c, f]
+            kkt[nf + c, f] = jaf[c, f]
+    rhs = np.empty(nf + na)
+    rhs[:nf] = b1
+    rhs[nf:] = b2
+    return solve_kernel(kkt, rhs)
 
 
 @njit(cache=True)
@@ -223,24 +312,12 @@ def newton_kernel(q_in, active, stop_sign, lcmd, params, tol_eq, tol_len, max_it
         for f in range(nf):
             for g in range(nf):
                 hl[f, g] = hl_all[free_idx[f], free_idx[g]]
-        if _augmented_is_positive_definite(hl, jaf):
+        factored, ell, sigma = _augmented_factor(hl, jaf)
+        if factored:
             shift = 0.0  # the cheap sufficient test: no shift, the pure Newton step
         else:
-            shift = _inertia_shift(hl, null_space_kernel(jaf, nf))
-        kkt[:, :] = 0.0
-        for f in range(nf):
-            for g in range(nf):
-                kkt[f, g] = hl[f, g]
-            kkt[f, f] += shift
-            for c in range(na):
-                kkt[f, nf + c] = jaf[c, f]
-                kkt[nf + c, f] = jaf[c, f]
-        rhs = np.empty(nf + na)
-        for f in range(nf):
-            rhs[f] = -r1[f]
-        for c in range(na):
-            rhs[nf + c] = -r2[c]
-        step = solve_kernel(kkt, rhs)
+            shift = _inertia_shift(_reduced_hessian(hl, jaf))
+        step = _kkt_step(hl, jaf, shift, factored, ell, sigma, r1, r2, kkt)
         dq = step[:nf]
         dt = step[nf:]
         big = _absmax(dq)
