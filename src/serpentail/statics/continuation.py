@@ -87,11 +87,8 @@ MAX_STEPS = 400
 #: fails costs its whole iteration cap, :data:`STEP_TOTAL_ITERATIONS`).
 FIRST_STEP, LARGEST_STEP = 1.0 / 16, 0.5
 #: A step this short that fails is retried from the active set read off the last point,
-#: then skipped over by up to :data:`SKIPS` steps of :data:`SKIP_STEP`.  As short as a
-#: fold's jump (:data:`FOLD_STEP`): a fold or a bifurcation is then located to within
-#: it, and the halvings below it (two more failed steps at each, where a step's
-#: iterations cost most, at a long tail's bifurcation) are saved.
-RETRY_STEP = 1.0 / 1024
+#: then skipped over by up to :data:`SKIPS` steps of :data:`SKIP_STEP`.
+RETRY_STEP = 1.0 / 4096
 #: Skips over a degenerate event, and their length in path parameter.
 SKIPS, SKIP_STEP = 4, 1.0 / 64
 #: Failed retries after which the continuation gives up.  Each retry already tries the
@@ -273,7 +270,7 @@ def continuation(
             code = PATH_RETRY
             break
         jump = float(np.max(np.abs(q_new - q))) if n_j else 0.0
-        if jump > MAX_STEP_RAD:  # ds <= RETRY_STEP <= FOLD_STEP: any jump is accepted
+        if jump > MAX_STEP_RAD:  # ds <= RETRY_STEP < FOLD_STEP: any jump is accepted
             k = int(state[4])
             snaps_s[k] = s_next, s, jump
             snaps_q[k, 0], snaps_q[k, 1] = q, q_new
