@@ -266,9 +266,18 @@ def browser():
         b.close()
 
 
-#: The time of every key press, in the page's clock.
-KEY_CLOCK = """(() => { window.__keys = [];
-  document.addEventListener('keydown', () => window.__keys.push(performance.now()), true); })();"""
+#: The time of every key press, in the page's clock, and the browser's Event Timing entry
+#: of each (its startTime + duration: when the frame after the keydown handler was
+#: presented, the latency a browser reports for an interaction, INP).
+KEY_CLOCK = """(() => { window.__keys = []; window.__events = [];
+  document.addEventListener('keydown', () => window.__keys.push(performance.now()), true);
+  if ((PerformanceObserver.supportedEntryTypes || []).includes('event')) {
+    new PerformanceObserver((list) => {
+      for (const e of list.getEntries()) {
+        if (e.name === 'keydown') window.__events.push(e.startTime + e.duration);
+      }
+    }).observe({ type: 'event', durationThreshold: 16, buffered: true });
+  } })();"""
 
 READ_TABLE = """() => {
   const out = {};
@@ -320,6 +329,7 @@ def test_web_viewer_in_browser(browser, web):
     assert slider.input_value() == f"{N_PRESSES * STEP_DEG:g}"
     timings = page.evaluate("() => window.serpentail.timings.slice(1)")
     keys = page.evaluate("() => window.__keys")
+    events = page.evaluate("() => window.__events")[:N_PRESSES]
 
     # the panel shows what `serpentail solve --json` prints for the same command
     bend = [N_PRESSES * STEP_DEG, 0.0, 0.0, 0.0]
@@ -383,10 +393,16 @@ def test_web_viewer_in_browser(browser, web):
     for name, tension in expected["tensions_N"].items():
         assert abs(written["tensions_N"][name] - tension) <= 1e-6, name
     page.close()
-    _print_latency("web", timings, keys)
+    _print_latency("web", timings, keys, events)
 
 
-def _print_latency(client: str, timings: list, keys: list) -> None:
+def _print_latency(client: str, timings: list, keys: list, events: list) -> None:
+    """Print the medians and maxima of each stage of the page's timings (never asserted).
+
+    ``timings``: the page's records (``window.serpentail.timings``); ``keys``: the key
+    press times; ``events``: the presentation times of the frames after the ``keydown``
+    handlers (Event Timing), all in the page's clock [ms].
+    """
     rows = {
         "key press -> input event": [],
         "input -> request sent": [],
@@ -398,6 +414,9 @@ def _print_latency(client: str, timings: list, keys: list) -> None:
         "render -> next animation frame": [],
         "key press -> next animation frame": [],
         "key press -> the animation frame after it": [],
+        "key press -> new scene's frame painted": [],
+        "key press -> new scene's frame presented": [],
+        "key press -> keydown's frame presented (INP)": [],
     }
     for rec, key in zip(timings, keys, strict=False):
         values = [
@@ -411,15 +430,26 @@ def _print_latency(client: str, timings: list, keys: list) -> None:
             rec["t_frame"] - rec["t_rendered"],
             rec["t_frame"] - key,
             rec["t_frame2"] - key,
+            # Element Timing of the panel's new text, drawn in the same frame as the scene
+            # (none when the browser has no Element Timing)
+            None if rec.get("t_paint") is None else rec["t_paint"] - key,
+            None if rec.get("t_present") is None else rec["t_present"] - key,
+            None,
         ]
         for row, v in zip(rows.values(), values, strict=True):
-            row.append(v)
+            if v is not None:
+                row.append(v)
+    for event, key in zip(events, keys, strict=False):
+        rows["key press -> keydown's frame presented (INP)"].append(event - key)
     n = len(rows["renderer.render"])
     print(
         f"\nviewer latency ({client} client), paper's tail, {n} key presses on the beta_1 "
         f"slider, a {PAUSE_MS} ms pause after each answer drawn:"
     )
     for label, values in rows.items():
+        if not values:
+            print(f"  {label:<46} (not measured by this browser)")
+            continue
         med = statistics.median(values)
         print(f"  {label:<46} median {med:7.1f} ms   max {max(values):7.1f} ms")
 

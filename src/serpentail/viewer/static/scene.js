@@ -99,12 +99,18 @@ class Arrow {
 
 export class TailView {
   // canvas: an HTMLCanvasElement; labels: an element over it for the text labels;
-  // design: /api/state's "design" object; options: {antialias, pixelRatio}
+  // design: /api/state's "design" object; options: {antialias, alpha, desynchronized,
+  // preserveDrawingBuffer, powerPreference} (WebGL context attributes) and pixelRatio
   constructor(canvas, labels, design, options = {}) {
     this.canvas = canvas;
     this.labelLayer = labels;
     this.renderer = new THREE.WebGLRenderer({
-      canvas, antialias: options.antialias ?? true, powerPreference: 'high-performance',
+      canvas,
+      antialias: options.antialias ?? true,
+      alpha: options.alpha ?? false,
+      desynchronized: options.desynchronized ?? false,
+      preserveDrawingBuffer: options.preserveDrawingBuffer ?? false,
+      powerPreference: options.powerPreference ?? 'high-performance',
     });
     this.renderer.setPixelRatio(options.pixelRatio ?? Math.min(window.devicePixelRatio, 2));
     this.renderer.setClearColor(0xf4f5f7);

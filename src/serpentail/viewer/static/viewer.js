@@ -67,6 +67,20 @@ function showError(text) {
 }
 
 // ---------------------------------------------------------------- drawing
+let answers = 0;
+const painted = new Map();  // elementtiming identifier -> its answer's timings record
+if (typeof PerformanceObserver !== 'undefined'
+    && (PerformanceObserver.supportedEntryTypes || []).includes('element')) {
+  new PerformanceObserver((list) => {
+    for (const entry of list.getEntries()) {
+      const rec = painted.get(entry.identifier);
+      if (!rec) continue;
+      painted.delete(entry.identifier);
+      rec.t_present = entry.presentationTime || entry.renderTime || null;
+      rec.t_paint = entry.paintTime || null;
+    }
+  }).observe({ type: 'element', buffered: true });
+}
 function colorbar(bar) {
   const n = bar.stops.length - 1;
   const stops = bar.stops.map((c, k) => `rgb(${c[0]},${c[1]},${c[2]}) ${(100 * k / n).toFixed(1)}%`);
@@ -83,7 +97,16 @@ function draw(answer, rec = {}) {
   view.update(answer.scene);
   const t = answer.target;
   view.setMarkers(t ? t.target_m : null, t && t.nearest_m ? t.nearest_m : null);
-  $('result').innerHTML = answer.panel;
+  // the panel in a new element each answer: the browser's Element Timing entry of its
+  // text gives the time the frame that carries it (and the new scene) was presented
+  // (the attribute on each paragraph: a text's entry names its block, not the box)
+  const box = document.createElement('div');
+  const id = `answer-${++answers}`;
+  box.innerHTML = answer.panel;
+  for (const el of box.children) el.setAttribute('elementtiming', id);
+  $('result').replaceChildren(box);
+  painted.set(id, rec);
+  if (painted.size > 100) painted.delete(painted.keys().next().value);  // never painted
   const bar = colorbar(answer.colorbar);
   if (bar !== shownBar) { $('colorbar').innerHTML = bar; shownBar = bar; }
   $('nearest').hidden = answer.mode !== 'command' || !answer.scene.nearest_offsets_mm;
@@ -265,12 +288,16 @@ function whenIdle() {
   });
 }
 
-// ?antialias=0 and ?pixelRatio=1 in the URL: cheaper frames on a slow (software) renderer
+// URL options of the renderer (docs/viewer.md, "Two clients"): ?antialias=0, ?pixelRatio=0.5,
+// ?alpha=1, ?desynchronized=1, ?preserveDrawingBuffer=1, ?powerPreference=low-power
 function renderOptions() {
   const params = new URLSearchParams(location.search);
   const options = {};
-  if (params.has('antialias')) options.antialias = params.get('antialias') !== '0';
+  for (const name of ['antialias', 'alpha', 'desynchronized', 'preserveDrawingBuffer']) {
+    if (params.has(name)) options[name] = params.get(name) !== '0';
+  }
   if (params.has('pixelRatio')) options.pixelRatio = Number(params.get('pixelRatio'));
+  if (params.has('powerPreference')) options.powerPreference = params.get('powerPreference');
   return options;
 }
 
