@@ -28,7 +28,7 @@ SWIFTSHADER = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 #: name -> (extra Chromium flags, URL query, extra CSS)
 VARIANTS = {
     "base": ([], "", ""),
-    "aa0": ([], "antialias=0", ""),
+    "aa1": ([], "antialias=1", ""),
     "desync": ([], "desynchronized=1", ""),
     "alpha1": ([], "alpha=1", ""),
     "lowpower": ([], "powerPreference=low-power", ""),
@@ -49,7 +49,7 @@ VARIANTS = {
         "",
         "#view { width: calc(100% - 346px) !important; }",
     ),
-    "swcompaa0": (["--disable-gpu-compositing"], "antialias=0", ""),
+    "swcompaa1": (["--disable-gpu-compositing"], "antialias=1", ""),
     "swcomp075": (["--disable-gpu-compositing"], "pixelRatio=0.75", ""),
     "swcomp05aa0": (["--disable-gpu-compositing"], "pixelRatio=0.5&antialias=0", ""),
     "swcomp05": (["--disable-gpu-compositing"], "pixelRatio=0.5", ""),

@@ -43,6 +43,15 @@ STEP_DEG = 0.5
 PAUSE_MS = int(os.environ.get("SERPENTAIL_VIEWER_PAUSE_MS", "300"))
 MIN_PIXEL_STD = 5.0
 TIMEOUT_MS = 120_000
+#: Added to tests/test_viewer.py's CHROMIUM_ARGS (SwiftShader WebGL) for the web client:
+#: the compositor draws in software (Skia) instead of through SwiftShader's GL, which
+#: presents the frame with the new scene in about a third of the time (docs/performance.md,
+#: "When the frame with the new scene is done"); WebGL still runs on SwiftShader.  A
+#: user's headless run can use the same flag.  SERPENTAIL_CHROMIUM_ARGS, when set,
+#: replaces both (nothing added).
+WEB_CHROMIUM_FLAGS = (
+    [] if "SERPENTAIL_CHROMIUM_ARGS" in os.environ else ["--disable-gpu-compositing"]
+)
 
 
 @pytest.fixture(scope="module")
@@ -252,16 +261,23 @@ def test_view_rejects_a_host_it_cannot_serve(capsys):
 # ---------------------------------------------------------------- in a browser
 
 
+def _web_flags() -> list[str]:
+    """The web client's Chromium flags: tests/test_viewer.py's, plus WEB_CHROMIUM_FLAGS."""
+    from test_viewer import CHROMIUM_ARGS
+
+    return CHROMIUM_ARGS + WEB_CHROMIUM_FLAGS
+
+
 @pytest.fixture(scope="module")
 def browser():
-    from test_viewer import CHROMIUM_ARGS, _chromium
+    from test_viewer import _chromium
 
     sync_api = pytest.importorskip(
         "playwright.sync_api", reason="pip install playwright (plus a system Chromium)"
     )
     executable = _chromium()
     with sync_api.sync_playwright() as p:
-        b = p.chromium.launch(executable_path=executable, headless=True, args=CHROMIUM_ARGS)
+        b = p.chromium.launch(executable_path=executable, headless=True, args=_web_flags())
         yield b
         b.close()
 
@@ -274,7 +290,7 @@ KEY_CLOCK = """(() => { window.__keys = []; window.__events = [];
   if ((PerformanceObserver.supportedEntryTypes || []).includes('event')) {
     new PerformanceObserver((list) => {
       for (const e of list.getEntries()) {
-        if (e.name === 'keydown') window.__events.push(e.startTime + e.duration);
+        if (e.name === 'keydown') window.__events.push([e.startTime, e.duration]);
       }
     }).observe({ type: 'event', durationThreshold: 16, buffered: true });
   } })();"""
@@ -329,7 +345,8 @@ def test_web_viewer_in_browser(browser, web):
     assert slider.input_value() == f"{N_PRESSES * STEP_DEG:g}"
     timings = page.evaluate("() => window.serpentail.timings.slice(1)")
     keys = page.evaluate("() => window.__keys")
-    events = page.evaluate("() => window.__events")[:N_PRESSES]
+    events = page.evaluate("() => window.__events")
+    options = page.evaluate("() => window.serpentail.options()")
 
     # the panel shows what `serpentail solve --json` prints for the same command
     bend = [N_PRESSES * STEP_DEG, 0.0, 0.0, 0.0]
@@ -393,15 +410,17 @@ def test_web_viewer_in_browser(browser, web):
     for name, tension in expected["tensions_N"].items():
         assert abs(written["tensions_N"][name] - tension) <= 1e-6, name
     page.close()
-    _print_latency("web", timings, keys, events)
+    _print_latency("web", timings, keys, events, options)
 
 
-def _print_latency(client: str, timings: list, keys: list, events: list) -> None:
+def _print_latency(client: str, timings: list, keys: list, events: list, options: dict) -> None:
     """Print the medians and maxima of each stage of the page's timings (never asserted).
 
     ``timings``: the page's records (``window.serpentail.timings``); ``keys``: the key
-    press times; ``events``: the presentation times of the frames after the ``keydown``
-    handlers (Event Timing), all in the page's clock [ms].
+    press times; ``events``: the Event Timing entries of the ``keydown`` events
+    ([startTime, duration]; the frame after the handler was presented at their sum), all
+    in the page's clock [ms]; ``options``: the page's
+    renderer options (``window.serpentail.options()``).
     """
     rows = {
         "key press -> input event": [],
@@ -439,13 +458,18 @@ def _print_latency(client: str, timings: list, keys: list, events: list) -> None
         for row, v in zip(rows.values(), values, strict=True):
             if v is not None:
                 row.append(v)
-    for event, key in zip(events, keys, strict=False):
-        rows["key press -> keydown's frame presented (INP)"].append(event - key)
+    for key in keys[: len(timings)]:  # each press's own entry: the one that starts nearest
+        start, duration = min(events, key=lambda e: abs(e[0] - key), default=(None, None))
+        if start is not None and abs(start - key) < 8.0:
+            rows["key press -> keydown's frame presented (INP)"].append(start + duration - key)
     n = len(rows["renderer.render"])
     print(
         f"\nviewer latency ({client} client), paper's tail, {n} key presses on the beta_1 "
         f"slider, a {PAUSE_MS} ms pause after each answer drawn:"
     )
+    aa = "off" if options.get("antialias") is False else "on"
+    flags = " ".join(_web_flags())
+    print(f"  ({options.get('renderer')}; antialias {aa}; Chromium flags: {flags})")
     for label, values in rows.items():
         if not values:
             print(f"  {label:<46} (not measured by this browser)")

@@ -16,6 +16,7 @@ let last = null;     // the last answer drawn
 let lastInput = null;
 let gizmo = null, gizmoObject = null;
 let shownBar = '';
+let options = null;  // the renderer's options (renderOptions())
 
 // ---------------------------------------------------------------- requests
 let inflight = false, next = null;
@@ -288,11 +289,29 @@ function whenIdle() {
   });
 }
 
-// URL options of the renderer (docs/viewer.md, "Two clients"): ?antialias=0, ?pixelRatio=0.5,
-// ?alpha=1, ?desynchronized=1, ?preserveDrawingBuffer=1, ?powerPreference=low-power
+// The WebGL renderer's name (WEBGL_debug_renderer_info), from a throwaway context, and
+// whether it draws in software (SwiftShader, llvmpipe): there the page turns
+// antialiasing off unless the URL asks for it, since the multisampled canvas is what a
+// software compositor takes longest over (docs/performance.md, "When the frame with the
+// new scene is done").
+function webglRenderer() {
+  const gl = document.createElement('canvas').getContext('webgl2');
+  if (!gl) return { name: '', software: false };
+  const ext = gl.getExtension('WEBGL_debug_renderer_info');
+  const name = String(gl.getParameter(ext ? ext.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+  const lose = gl.getExtension('WEBGL_lose_context');
+  if (lose) lose.loseContext();
+  return { name, software: /swiftshader|llvmpipe|softpipe|software/i.test(name) };
+}
+
+// URL options of the renderer (docs/viewer.md, "Two clients"): ?antialias=0|1,
+// ?pixelRatio=0.5, ?alpha=1, ?desynchronized=1, ?preserveDrawingBuffer=1,
+// ?powerPreference=low-power
 function renderOptions() {
   const params = new URLSearchParams(location.search);
-  const options = {};
+  const gpu = webglRenderer();
+  const options = { renderer: gpu.name, software: gpu.software };
+  if (gpu.software) options.antialias = false;
   for (const name of ['antialias', 'alpha', 'desynchronized', 'preserveDrawingBuffer']) {
     if (params.has(name)) options[name] = params.get(name) !== '0';
   }
@@ -312,7 +331,7 @@ function setupDesign(state, keepNote = false) {
   $('mode-row').hidden = !state.target_mode;
   if (!keepNote) $('design-note').innerHTML = '';
   if (view) view.build(state.design);
-  else view = new TailView($('view'), $('labels'), state.design, renderOptions());
+  else view = new TailView($('view'), $('labels'), state.design, (options = renderOptions()));
   buildSliders();
   draw(state.answer);
 }
@@ -371,6 +390,7 @@ window.serpentail = {
   whenIdle,
   setTarget(position) { placeGizmo(position); lastInput = performance.now(); sendTarget(position); },
   last: () => last,
+  options: () => options,
   // the page position [CSS px] of a point [m] of the base frame, as the camera sees it
   screenOf(point) {
     view.camera.updateMatrixWorld();
