@@ -8,7 +8,12 @@ press, the page's own timestamps (``window.serpentail.timings``) and the browser
 Event Timing entry of the key press (its ``startTime + duration`` is when the frame after
 the ``keydown`` handler was presented, what a browser calls an interaction's latency).
 Variants run interleaved, R rounds, so that the machine's drift hits them alike.
-Nothing is asserted; medians over every press of every round are printed::
+Nothing is asserted; medians over every press of every round are printed, from the key
+press [ms]: ``render`` (``renderer.render`` alone), ``frame`` (the next animation
+frame), ``frame2`` (the animation frame after it), ``paint`` and ``present`` (the Element
+Timing ``paintTime`` and ``presentationTime`` of the panel's new text, which is drawn in
+the same frame as the new scene), ``keydown`` (the Event Timing duration of the key
+press; entries of 16 ms or more only, as the API reports)::
 
     python benchmarks/dev_web_frame.py                       # every variant, 3 rounds
     python benchmarks/dev_web_frame.py --rounds 5 --only base,dpr05
@@ -153,7 +158,7 @@ def main(argv=None) -> int:
         f"1280 x 800, a {args.pause_ms} ms pause after each answer"
     )
     print(
-        f"{'variant':<11} {'render':>7} {'frame':>7} {'frame2':>7} {'present':>7} "
+        f"{'variant':<11} {'render':>7} {'frame':>7} {'frame2':>7} {'paint':>7} {'present':>7} "
         f"{'keydown':>7}  flags / URL / CSS"
     )
     for name in names:
