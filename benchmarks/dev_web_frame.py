@@ -54,6 +54,17 @@ VARIANTS = {
         "",
         "#view { width: calc(100% - 346px) !important; }",
     ),
+    "swcompcontain": (
+        ["--disable-gpu-compositing"],
+        "",
+        "#panel { will-change: transform; contain: layout paint; }",
+    ),
+    "swcompnoshadow": (
+        ["--disable-gpu-compositing"],
+        "",
+        "#panel { box-shadow: none !important; border-radius: 0 !important; }",
+    ),
+    "swcompraster1": (["--disable-gpu-compositing", "--num-raster-threads=1"], "", ""),
     "swcompaa1": (["--disable-gpu-compositing"], "antialias=1", ""),
     "swcomp075": (["--disable-gpu-compositing"], "pixelRatio=0.75", ""),
     "swcomp05aa0": (["--disable-gpu-compositing"], "pixelRatio=0.5&antialias=0", ""),
