@@ -16,6 +16,7 @@ let last = null;     // the last answer drawn
 let lastInput = null;
 let gizmo = null, gizmoObject = null;
 let shownBar = '';
+let options = null;  // the renderer's options (renderOptions())
 
 // ---------------------------------------------------------------- requests
 let inflight = false, next = null;
@@ -67,6 +68,20 @@ function showError(text) {
 }
 
 // ---------------------------------------------------------------- drawing
+let answers = 0;
+const painted = new Map();  // elementtiming identifier -> its answer's timings record
+if (typeof PerformanceObserver !== 'undefined'
+    && (PerformanceObserver.supportedEntryTypes || []).includes('element')) {
+  new PerformanceObserver((list) => {
+    for (const entry of list.getEntries()) {
+      const rec = painted.get(entry.identifier);
+      if (!rec) continue;
+      painted.delete(entry.identifier);
+      rec.t_present = entry.presentationTime || entry.renderTime || null;
+      rec.t_paint = entry.paintTime || null;
+    }
+  }).observe({ type: 'element', buffered: true });
+}
 function colorbar(bar) {
   const n = bar.stops.length - 1;
   const stops = bar.stops.map((c, k) => `rgb(${c[0]},${c[1]},${c[2]}) ${(100 * k / n).toFixed(1)}%`);
@@ -83,7 +98,16 @@ function draw(answer, rec = {}) {
   view.update(answer.scene);
   const t = answer.target;
   view.setMarkers(t ? t.target_m : null, t && t.nearest_m ? t.nearest_m : null);
-  $('result').innerHTML = answer.panel;
+  // the panel in a new element each answer: the browser's Element Timing entry of its
+  // text gives the time the frame that carries it (and the new scene) was presented
+  // (the attribute on each paragraph: a text's entry names its block, not the box)
+  const box = document.createElement('div');
+  const id = `answer-${++answers}`;
+  box.innerHTML = answer.panel;
+  for (const el of box.children) el.setAttribute('elementtiming', id);
+  $('result').replaceChildren(box);
+  painted.set(id, rec);
+  if (painted.size > 100) painted.delete(painted.keys().next().value);  // never painted
   const bar = colorbar(answer.colorbar);
   if (bar !== shownBar) { $('colorbar').innerHTML = bar; shownBar = bar; }
   $('nearest').hidden = answer.mode !== 'command' || !answer.scene.nearest_offsets_mm;
@@ -265,12 +289,34 @@ function whenIdle() {
   });
 }
 
-// ?antialias=0 and ?pixelRatio=1 in the URL: cheaper frames on a slow (software) renderer
+// The WebGL renderer's name (WEBGL_debug_renderer_info), from a throwaway context, and
+// whether it draws in software (SwiftShader, llvmpipe): there the page turns
+// antialiasing off unless the URL asks for it, since the multisampled canvas is what a
+// software compositor takes longest over (docs/performance.md, "When the frame with the
+// new scene is done").
+function webglRenderer() {
+  const gl = document.createElement('canvas').getContext('webgl2');
+  if (!gl) return { name: '', software: false };
+  const ext = gl.getExtension('WEBGL_debug_renderer_info');
+  const name = String(gl.getParameter(ext ? ext.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+  const lose = gl.getExtension('WEBGL_lose_context');
+  if (lose) lose.loseContext();
+  return { name, software: /swiftshader|llvmpipe|softpipe|software/i.test(name) };
+}
+
+// URL options of the renderer (docs/viewer.md, "Two clients"): ?antialias=0|1,
+// ?pixelRatio=0.5, ?alpha=1, ?desynchronized=1, ?preserveDrawingBuffer=1,
+// ?powerPreference=low-power
 function renderOptions() {
   const params = new URLSearchParams(location.search);
-  const options = {};
-  if (params.has('antialias')) options.antialias = params.get('antialias') !== '0';
+  const gpu = webglRenderer();
+  const options = { renderer: gpu.name, software: gpu.software };
+  if (gpu.software) options.antialias = false;
+  for (const name of ['antialias', 'alpha', 'desynchronized', 'preserveDrawingBuffer']) {
+    if (params.has(name)) options[name] = params.get(name) !== '0';
+  }
   if (params.has('pixelRatio')) options.pixelRatio = Number(params.get('pixelRatio'));
+  if (params.has('powerPreference')) options.powerPreference = params.get('powerPreference');
   return options;
 }
 
@@ -285,7 +331,7 @@ function setupDesign(state, keepNote = false) {
   $('mode-row').hidden = !state.target_mode;
   if (!keepNote) $('design-note').innerHTML = '';
   if (view) view.build(state.design);
-  else view = new TailView($('view'), $('labels'), state.design, renderOptions());
+  else view = new TailView($('view'), $('labels'), state.design, (options = renderOptions()));
   buildSliders();
   draw(state.answer);
 }
@@ -344,6 +390,7 @@ window.serpentail = {
   whenIdle,
   setTarget(position) { placeGizmo(position); lastInput = performance.now(); sendTarget(position); },
   last: () => last,
+  options: () => options,
   // the page position [CSS px] of a point [m] of the base frame, as the camera sees it
   screenOf(point) {
     view.camera.updateMatrixWorld();
