@@ -93,53 +93,8 @@ def householder_vectors_kernel(a, n):
     span the null space of ``a`` (m, n).  ``ok`` is False when ``a`` is not clearly of
     full row rank.
     """
-    m = a.shape[0]
-    r = np.ascontiguousarray(a.T).copy()  # (n, m)
-    vs = np.zeros((m, n))
-    norms = np.zeros(m)
-    for j in range(m):
-        for i in range(n):
-            norms[j] += r[i, j] * r[i, j]
-    first = -1.0
-    for k in range(m):
-        p = k
-        for j in range(k + 1, m):
-            if norms[j] > norms[p]:
-                p = j
-        if p != k:
-            for i in range(n):
-                r[i, k], r[i, p] = r[i, p], r[i, k]
-            norms[k], norms[p] = norms[p], norms[k]
-        sigma = 0.0
-        for i in range(k, n):
-            sigma += r[i, k] * r[i, k]
-        alpha = np.sqrt(sigma)
-        if first < 0.0:
-            first = alpha
-        if alpha <= 1e3 * RANK_RTOL * first or alpha == 0.0:
-            return vs, False
-        if r[k, k] > 0:
-            alpha = -alpha
-        vnorm2 = 0.0
-        for i in range(k, n):
-            vs[k, i] = r[i, k]
-        vs[k, k] -= alpha
-        for i in range(k, n):
-            vnorm2 += vs[k, i] * vs[k, i]
-        for j in range(k, m):
-            dot = 0.0
-            for i in range(k, n):
-                dot += vs[k, i] * r[i, j]
-            f = 2.0 * dot / vnorm2
-            for i in range(k, n):
-                r[i, j] -= f * vs[k, i]
-        for j in range(k + 1, m):
-            norms[j] = 0.0
-            for i in range(k + 1, n):
-                norms[j] += r[i, j] * r[i, j]
-        vs[k, :k] = 0.0
-        vs[k, k:] /= np.sqrt(vnorm2)
-    return vs, True
+    _, vs, _, ok = _pivoted_qr(np.ascontiguousarray(a.T))
+    return vs, ok
 
 
 @njit(cache=True)
@@ -352,25 +307,24 @@ def _pivoted_qr(m_in):
             return r, vs, perm, False
         if r[k, k] > 0:
             alpha = -alpha
+        vnorm2 = 0.0
         for i in range(k, p):
             vs[k, i] = r[i, k]
         vs[k, k] -= alpha
-        vnorm = 0.0
         for i in range(k, p):
-            vnorm += vs[k, i] * vs[k, i]
-        vnorm = np.sqrt(vnorm)
-        for i in range(k, p):
-            vs[k, i] /= vnorm
+            vnorm2 += vs[k, i] * vs[k, i]
         for j in range(k, s):
             dot = 0.0
             for i in range(k, p):
                 dot += vs[k, i] * r[i, j]
+            f = 2.0 * dot / vnorm2
             for i in range(k, p):
-                r[i, j] -= 2.0 * dot * vs[k, i]
+                r[i, j] -= f * vs[k, i]
         for j in range(k + 1, s):
             norms[j] = 0.0
             for i in range(k + 1, p):
                 norms[j] += r[i, j] * r[i, j]
+        vs[k, k:] /= np.sqrt(vnorm2)
     return r, vs, perm, True
 
 
