@@ -27,7 +27,7 @@ from ..fileio import write_atomic
 from ..model.cables import cable_lengths, straight_cable_lengths
 from ..model.kinematic_model import uniform_bend
 from .scene import TailScene, colorbar_html
-from .state import Command, ViewerState, inverse_solver, solve_json_text
+from .state import Command, ViewerState, inverse_solver, json_file_name_ok, solve_json_text
 from .target import TargetState, point_of
 
 __all__ = ["INSTALL_HINT", "ViewerHandle", "ViewerNotInstalledError", "require_viser", "serve"]
@@ -492,7 +492,7 @@ class _Viewer:
                 return
             text = solve_json_text(eq) + "\n"
             name = self.json_path.value.strip() or "serpentail_state.json"
-            if Path(name).name != name or name in (".", "..") or not name.endswith(".json"):
+            if not json_file_name_ok(name):
                 self.json_note.content = (
                     f"**not written:** {name}: give a file name ending in .json (no "
                     f"folders); it is written in `{self.json_folder.resolve()}`"

@@ -17,6 +17,7 @@ import json
 import math
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -36,6 +37,7 @@ __all__ = [
     "inverse_solver",
     "nice_ceiling",
     "solve_json_text",
+    "json_file_name_ok",
 ]
 
 #: Arrow length of a base force equal to the tail's weight, as a fraction of the tail's
@@ -228,6 +230,15 @@ def nice_ceiling(value: float) -> float:
 def solve_json_text(eq: StaticEquilibrium) -> str:
     """``eq`` as ``serpentail solve --json`` prints it (``eq.to_dict()``, indented)."""
     return json.dumps(eq.to_dict(), indent=2)
+
+
+def json_file_name_ok(name: str) -> bool:
+    """Tell whether the JSON button may write ``name``: a file name ending in ``.json``.
+
+    No folders (the button writes only into the folder of the viewer's default JSON
+    file, whatever the page sends), and not ``.`` or ``..``.
+    """
+    return Path(name).name == name and name not in (".", "..") and name.endswith(".json")
 
 
 def inverse_solver():

@@ -43,7 +43,7 @@ from .app import (
     _design_files,
     _offset_span_mm,
 )
-from .state import Command, ViewerState, inverse_solver, solve_json_text
+from .state import Command, ViewerState, inverse_solver, json_file_name_ok, solve_json_text
 from .target import TargetState, point_of
 from .web_api import (
     RequestError,
@@ -229,7 +229,7 @@ class WebViewer:
         path_text = payload.get("path", "") if isinstance(payload, dict) else ""
         name = str(path_text).strip() or self.json_path.name
         folder = self.json_path.parent
-        if Path(name).name != name or name in (".", "..") or not name.endswith(".json"):
+        if not json_file_name_ok(name):
             note = (
                 f"<b>not written:</b> {_escape(name)!s}: give a file name ending in .json "
                 f"(no folders); it is written in <code>{_escape(str(folder.resolve()))}</code>"
