@@ -5,7 +5,9 @@
 The layout change must not change the answer: the same keys, in the same order, the same
 strings and flags, and the same numbers.  Numbers are compared to 1e-9 (absolute, in
 the printed units): quantities that are zero by symmetry come out as +-1e-17 depending on
-the CPU's round-off, and nothing physical is that small.
+the CPU's round-off, and nothing physical is that small.  Two keys say how the solver
+got there, not what it found, and are left out: ``message`` (the phase that found it;
+since the interior-point method, ``"converged (interior point)"``) and ``iterations``.
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ from pathlib import Path
 import pytest
 
 STORED = Path(__file__).parent / "data" / "solve_paper_baseline_before_layout.json"
+#: Keys that describe the route to the answer, not the answer.
+ROUTE_KEYS = ("message", "iterations")
 #: Absolute tolerance on every number (deg, N, mm, J, N m, N m/rad).
 ATOL = 1e-9
 
@@ -52,7 +56,11 @@ def test_solve_json_of_the_paper_baseline_is_unchanged():
     )
     assert proc.returncode == 0, proc.stderr
     stored = json.loads(STORED.read_text(encoding="utf-8"))
-    assert _compare("$", stored, json.loads(proc.stdout)) == []
+    now = json.loads(proc.stdout)
+    assert now["message"] == "converged (interior point)"
+    for key in ROUTE_KEYS:
+        stored[key] = now[key]
+    assert _compare("$", stored, now) == []
 
 
 def test_the_comparison_sees_a_changed_number_and_a_missing_key():

@@ -28,6 +28,7 @@ from serpentail.statics.continuation import (
     path_problem,
 )
 from serpentail.statics.equilibrium import Tolerances
+from serpentail.statics.symmetry import design_mirrors
 
 TOL = Tolerances()
 
@@ -101,13 +102,20 @@ def test_a_chain_across_every_kind_of_event_agrees_with_cold_solves():
     straight length by 0 -> 40 mm and reeled back in, in 1 mm steps.  The tail sags onto
     its stops and rises again, so cables go slack and taut and joints reach and leave
     their stops.  The warm chain, the cold solves and the continuation agree at every
-    step where they are stable and on the same branch (within 1e-3 rad of each other),
-    and they are on the same branch at most steps."""
+    step where they are stable and on the same branch (within 1e-3 rad of each other, or
+    of the mirror image: the command is symmetric), and they are on the same branch at
+    most steps."""
     design = st.TailDesign.paper()
     for j in range(design.n_segments):
         design = design.replace_segment(j, spring_stiffness_N_per_m=600.0)
     straight = st.straight_cable_lengths(design)
     slack_mm = np.concatenate([np.arange(0.0, 41.0), np.arange(39.0, -1.0, -1.0)])
+    (mirror,) = [m for m in design_mirrors(design) if m.name == "gamma"]
+    flip = mirror.signs
+
+    def flip_stops(eq):
+        return (flip * eq.stop_sign).astype(eq.stop_sign.dtype)
+
     prev, events, same, compared = None, set(), 0, 0
     for s_mm in slack_mm:
         lengths = straight + s_mm * 1e-3
@@ -121,11 +129,18 @@ def test_a_chain_across_every_kind_of_event_agrees_with_cold_solves():
         for other in (cold, cont):
             if warm.stable and other.stable:
                 compared += 1
-                if np.max(np.abs(warm.q - other.q)) < 1e-3:
-                    same += 1
-                    np.testing.assert_allclose(warm.q, other.q, rtol=0, atol=1e-8)
-                    np.testing.assert_allclose(warm.tensions_N, other.tensions_N, atol=1e-6)
-                    np.testing.assert_array_equal(warm.stop_sign, other.stop_sign)
+                # the command is mirror-symmetric (gamma -> -gamma): a cold solve returns
+                # the side of the mirror rule, the warm chain stays on its own
+                for q_w, t_w, stops_w in (
+                    (warm.q, warm.tensions_N, warm.stop_sign),
+                    (flip * warm.q, mirror.permute_cables(warm.tensions_N), flip_stops(warm)),
+                ):
+                    if np.max(np.abs(q_w - other.q)) < 1e-3:
+                        same += 1
+                        np.testing.assert_allclose(q_w, other.q, rtol=0, atol=1e-8)
+                        np.testing.assert_allclose(t_w, other.tensions_N, atol=1e-6)
+                        np.testing.assert_array_equal(stops_w, other.stop_sign)
+                        break
         prev = warm
     assert events == {"cable slack", "cable taut", "stop reached", "stop left"}
     assert compared >= 0.95 * 2 * len(slack_mm)

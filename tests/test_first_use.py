@@ -17,7 +17,7 @@ from serpentail.bench.startup import FIRST_USE_TARGET_S, startup_env, time_first
 PROBE = r"""
 import json
 import serpentail as st
-from serpentail.kernels import check, guess, newton, sweep
+from serpentail.kernels import check, guess, interior, newton, sweep
 d = st.TailDesign.paper()
 eq = st.solve_statics(d, st.straight_cable_lengths(d))
 bent = st.cable_lengths(d, st.uniform_bend(d, [20.0, 20.0], [0.0, 0.0]))
@@ -27,7 +27,7 @@ steps = [st.cable_lengths(d, st.uniform_bend(d, [b, b], [0.0, 0.0])) for b in (0
 st.sweep(d, steps, progress=False)
 kernels = {
     "uniform_bend_guess_kernel": guess.uniform_bend_guess_kernel,
-    "guess_active_set_kernel": newton.guess_active_set_kernel,
+    "interior_point_kernel": interior.interior_point_kernel,
     "active_set_kernel": newton.active_set_kernel,
     "finish_kernel": check.finish_kernel,
     "warm_sweep_kernel": sweep.warm_sweep_kernel,

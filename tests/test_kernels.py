@@ -259,9 +259,10 @@ def test_verify_flags_a_wrong_tension(paper):
 
 @pytest.mark.parametrize("name", ["parallel", "stiffness-1", "stiffness-2", "mass-tip"])
 def test_fast_path_equals_the_slsqp_descent_it_skips(name):
-    """The fast path (compiled Newton from the start) and the descent it skips (the
-    solver's "SLSQP" phase from the same start: SLSQP, then the Newton polish) find the
-    same equilibria on Section 5's cases."""
+    """The fast path (the compiled interior-point method and Newton polish from the
+    uniform-bend start) and the descent it skips (the solver's "SLSQP" phase from the
+    same start: SLSQP, then the Newton polish) find the same equilibria on Section 5's
+    cases."""
     from serpentail.statics.active_set import build_equilibrium
     from serpentail.statics.phases import Kind, run_phase
     from serpentail.statics.start import uniform_bend_start
@@ -277,7 +278,7 @@ def test_fast_path_equals_the_slsqp_descent_it_skips(name):
         cand = outcome.candidate
         full, _ = build_equilibrium(d, lcmd, cand, tol, cand.nit, cand.note)
         assert fast.success and full.success and fast.stable and full.stable
-        assert fast.message.startswith("converged (Newton")
+        assert fast.message == "converged (interior point)"
         assert full.message == "converged (SLSQP)"
         np.testing.assert_allclose(np.degrees(fast.q), np.degrees(full.q), atol=1e-7)
         np.testing.assert_allclose(fast.tensions_N, full.tensions_N, atol=1e-7)

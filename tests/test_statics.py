@@ -363,14 +363,28 @@ def test_the_phases_are_tried_in_the_documented_order():
 
     assert [p.name for p in PHASES] == [
         "warm start",
+        "interior point",
         "Newton from the start",
         "continuation",
         "SLSQP",
         "feasibility restoration",
         "augmented Lagrangian",
     ]
-    assert NEWTON_PHASES + DESCENT_PHASES == PHASES
-    assert not any(p.reported for p in NEWTON_PHASES) and all(p.reported for p in DESCENT_PHASES)
+    assert NEWTON_PHASES == (PHASES[0], PHASES[2]) and DESCENT_PHASES == PHASES[3:]
+    assert not any(p.reported for p in PHASES[:3]) and all(p.reported for p in DESCENT_PHASES)
+
+
+def test_a_given_start_is_tried_by_newton_before_the_interior_point_method():
+    """The cold start walks the phases as listed; a start given as angles (or one off a
+    saddle) has Newton from the start first (docs/model.md, "How the solver finds it")."""
+    from serpentail.statics.phases import FAST_PHASES, in_order_for
+    from serpentail.statics.start import Start
+
+    q = np.zeros(12)
+    cold = [p.name for p in in_order_for(FAST_PHASES, Start(q, cold=True))]
+    given = [p.name for p in in_order_for(FAST_PHASES, Start(q))]
+    assert cold == ["warm start", "interior point", "Newton from the start", "continuation"]
+    assert given == ["warm start", "Newton from the start", "interior point", "continuation"]
 
 
 @pytest.mark.parametrize("name", ["SLSQP", "feasibility restoration", "augmented Lagrangian"])

@@ -220,20 +220,29 @@ def _summary(rows: list[dict]) -> dict:
     return {"bins": bins, "all_random": _stats(random_rows), "all": _stats(rows)}
 
 
+#: The routes of the fast path and the globalised methods (not the scipy descents).
+FAST_ROUTES = ("interior point", "Newton from the start", "continuation")
+
+
 def _stats(sel: list[dict]) -> dict:
-    """Count, successes, routes and percentiles of a selection of rows."""
-    ms = np.array([r["cold_ms"] for r in sel], dtype=float)
+    """Count, successes, routes and percentiles of a selection of rows.
+
+    The times are those of the solves; a command that no configuration within the joint
+    limits meets (status ``"infeasible"``) has no equilibrium to solve for, and its
+    verdict's time is counted apart (``infeasible``, ``infeasible_max_ms``).
+    """
+    solves = [r for r in sel if r["status"] != "infeasible"]
+    verdicts = [r["cold_ms"] for r in sel if r["status"] == "infeasible"]
+    ms = np.array([r["cold_ms"] for r in solves], dtype=float)
     warm = [r["warm_per_s"] for r in sel if r["warm_per_s"]]
     solved = [r for r in sel if r["success"]]
     return {
         "cases": len(sel),
         "success": len(solved),
-        "fast_or_continuation": sum(
-            r["route"] in ("Newton from the start", "continuation") for r in solved
-        ),
-        "slsqp_or_later": sum(
-            r["route"] not in ("Newton from the start", "continuation") for r in solved
-        ),
+        "infeasible": len(verdicts),
+        "infeasible_max_ms": float(max(verdicts)) if verdicts else math.nan,
+        "fast_or_continuation": sum(r["route"] in FAST_ROUTES for r in solved),
+        "slsqp_or_later": sum(r["route"] not in FAST_ROUTES for r in solved),
         "failed_where_stable_exists": sum(bool(r["stable_exists"]) for r in sel),
         "median_ms": float(np.median(ms)) if len(ms) else math.nan,
         "p99_ms": float(np.percentile(ms, 99)) if len(ms) else math.nan,
@@ -300,14 +309,15 @@ def format_general(report: dict) -> str:
     from .report import fmt_ms, format_machine, markdown_table
 
     summary = report["summary"]
-    headers = ["joints", "cases", "ok", "fast/cont.", "later", "failed, stable exists",
-               "median", "p99", "max", "warm /s"]  # fmt: skip
+    headers = ["joints", "cases", "ok", "infeasible", "fast", "later",
+               "failed, stable exists", "median", "p99", "max", "warm /s"]  # fmt: skip
 
     def row(label, s):
         return [
             label,
             str(s["cases"]),
             str(s["success"]),
+            str(s["infeasible"]),
             str(s["fast_or_continuation"]),
             str(s["slsqp_or_later"]),
             str(s["failed_where_stable_exists"]),
@@ -334,6 +344,12 @@ def format_general(report: dict) -> str:
         "## Random designs, by number of joints",
         "",
         markdown_table(headers, rows),
+        "",
+        "ok: a stable equilibrium, certified.  infeasible: commands that no configuration "
+        "within the joint limits meets (nothing to solve; their verdicts took up to "
+        f"{fmt_ms(summary['all_random']['infeasible_max_ms'])} ms and are not in the times).  "
+        f"fast: found by {', '.join(FAST_ROUTES)}; later: by the scipy descents.  "
+        "Times in ms, of the cold solves.",
         "",
         "## The paper's geometry, long tails",
         "",

@@ -21,7 +21,13 @@ from numba import njit
 
 from .linalg import LAPACK_MIN_SIZE
 
-__all__ = ["EPS", "REFINE_SWEEPS", "augmented_kkt_solve_kernel", "cholesky_kernel"]
+__all__ = [
+    "EPS",
+    "REFINE_SWEEPS",
+    "augmented_kkt_solve_kernel",
+    "cho_solve_kernel",
+    "cholesky_kernel",
+]
 
 #: Machine epsilon.
 EPS = float(np.finfo(np.float64).eps)
@@ -85,6 +91,10 @@ def _cho_solve(ell, b):
             s -= ell[k, i] * y[k]
         y[i] = s / ell[i, i]
     return y
+
+
+#: Public name of :func:`_cho_solve` (the interior-point kernel solves on its own factor).
+cho_solve_kernel = _cho_solve
 
 
 @njit(cache=True)

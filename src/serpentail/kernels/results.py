@@ -26,6 +26,7 @@ __all__ = [
     "CheckResult",
     "FinishResult",
     "NewtonResult",
+    "InteriorResult",
     "ActiveSetResult",
     "ActiveSetGuess",
     "UniformBend",
@@ -233,6 +234,36 @@ class ActiveSetResult(NamedTuple):
     stop_sign: np.ndarray
     ok: bool
     nit: int
+
+
+class InteriorResult(NamedTuple):
+    """The interior-point method (:func:`.interior.interior_point_kernel`).
+
+    Attributes
+    ----------
+    q : ndarray (2N,)
+        Last iterate [rad], strictly inside the joint range.
+    tensions_N : ndarray (C,)
+        Cable multipliers at the last iterate [N], all positive.
+    active : ndarray (C,) of bool
+        Cables read off as taut.
+    stop_sign : ndarray (2N,) of int64
+        +1 / -1 for joints read off as on their upper / lower stop, else 0.
+    status : int
+        ``INTERIOR_CONVERGED`` (0) or ``INTERIOR_FAILED`` (1).
+    nit : int
+        Newton steps spent.
+    mu_J : float
+        Last barrier parameter [J].
+    """
+
+    q: np.ndarray
+    tensions_N: np.ndarray
+    active: np.ndarray
+    stop_sign: np.ndarray
+    status: int
+    nit: int
+    mu_J: float
 
 
 class ActiveSetGuess(NamedTuple):

@@ -24,15 +24,31 @@ _AXES = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])  # beta: y, gamma: x
 
 
 def spring_coefficients(design: TailDesign) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``c0, P, Q``, each ``(2, 2)`` indexed ``[joint type h, spring n]`` [m^2]."""
+    """``c0, P, Q``, each ``(2, 2)`` indexed ``[joint type h, spring n]`` [m^2].
+
+    Four 3-vector formulas, written on Python floats: numpy's per-call cost on these
+    (2, 2, 3) arrays was a third of a millisecond, paid by the first solve of a design.
+    """
     arr = design.arrays
-    u, v = arr.spring_parent_anchor_m, arr.spring_child_anchor_m  # (2, 2, 3)
-    e = _AXES[:, None, :]
-    v_par = np.sum(v * e, axis=-1, keepdims=True) * e
-    v_perp = v - v_par
-    c0 = np.sum(u * u, -1) + np.sum(v * v, -1) - 2 * np.sum(u * v_par, -1)
-    p = np.sum(u * v_perp, -1)
-    qq = np.sum(u * np.cross(np.broadcast_to(e, v.shape), v), -1)
+    u_all, v_all = arr.spring_parent_anchor_m.tolist(), arr.spring_child_anchor_m.tolist()
+    c0, p, qq = np.empty((2, 2)), np.empty((2, 2)), np.empty((2, 2))
+    for h in range(2):
+        e = _AXES[h].tolist()
+        for n in range(2):
+            u, v = u_all[h][n], v_all[h][n]
+            ve = v[0] * e[0] + v[1] * e[1] + v[2] * e[2]
+            v_par = [ve * e[0], ve * e[1], ve * e[2]]
+            v_perp = [v[0] - v_par[0], v[1] - v_par[1], v[2] - v_par[2]]
+            e_x_v = [
+                e[1] * v[2] - e[2] * v[1],
+                e[2] * v[0] - e[0] * v[2],
+                e[0] * v[1] - e[1] * v[0],
+            ]
+            uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2]
+            vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+            c0[h, n] = uu + vv - 2 * (u[0] * v_par[0] + u[1] * v_par[1] + u[2] * v_par[2])
+            p[h, n] = u[0] * v_perp[0] + u[1] * v_perp[1] + u[2] * v_perp[2]
+            qq[h, n] = u[0] * e_x_v[0] + u[1] * e_x_v[1] + u[2] * e_x_v[2]
     return c0, p, qq
 
 

@@ -6,26 +6,31 @@
 1. ``"warm start"``: the compiled active-set Newton iteration
    (:func:`~serpentail.statics.active_set.solve_active_set`) from the previous result's
    configuration and active set (not applicable without a previous result);
-2. ``"Newton from the start"``: the same iteration from the active sets read off the
-   start (the load-carrying near-taut cables first, then all near-taut ones);
-3. ``"continuation"``: the path from the slack straight tail to the command
+2. ``"interior point"``: the primal-dual interior-point method
+   (:func:`serpentail.kernels.interior.interior_point_kernel`, every cable and joint
+   stop a barrier at once) from the start, then the same Newton iteration from the
+   active set it reads off its end point;
+3. ``"Newton from the start"``: the Newton iteration from the active sets read off the
+   start (the load-carrying near-taut cables first, then all near-taut ones); from a
+   start given as angles, or one off a saddle, this runs before 2.
+   (:func:`in_order_for`);
+4. ``"continuation"``: the path from the slack straight tail to the command
    (:func:`~serpentail.statics.continuation.continuation`: gravity on, then the cables
    reeled in), each step a warm active-set Newton solve; the start plays no part in it,
    so it is not tried again from the starts off a saddle;
-4. ``"SLSQP"``, the last resort with the two below: an SLSQP descent with exact
+5. ``"SLSQP"``, the last resort with the two below: an SLSQP descent with exact
    gradients from the start, then the Newton polish from the active sets read off its end point;
-5. ``"feasibility restoration"``: SLSQP again from the least-violation configuration
+6. ``"feasibility restoration"``: SLSQP again from the least-violation configuration
    (:func:`~serpentail.statics.feasibility.least_violation`) and the polish; not
-   applicable when the start already meets the commands (3. ran from it), failed when
+   applicable when the start already meets the commands (5. ran from it), failed when
    no configuration within the joint limits does;
-6. ``"augmented Lagrangian"``: a bound-constrained augmented-Lagrangian search from the
+7. ``"augmented Lagrangian"``: a bound-constrained augmented-Lagrangian search from the
    start, and the polish.
 
-Phases 1 and 2 (:data:`NEWTON_PHASES`) are the fast path; 3 to 6
-(:data:`DESCENT_PHASES`) run only when they find nothing: the continuation at once
-(:data:`FAST_PHASES` are 1 to 3), the scipy descents (:data:`LAST_RESORT_PHASES`) only
-after the feasibility check; :data:`ESCAPE_PHASES` (all but the continuation) are tried
-from the starts off a saddle.  Every phase returns an
+Phases 1 and 3 (:data:`NEWTON_PHASES`) are the Newton phases; 1 to 4
+(:data:`FAST_PHASES`) are what a solve tries before the feasibility check, and 5 to 7
+(:data:`LAST_RESORT_PHASES`) the scipy descents after it; :data:`ESCAPE_PHASES` (all
+but the continuation) are tried from the starts off a saddle.  Every phase returns an
 :class:`Outcome`: ``converged`` with a candidate that meets every complementarity
 condition, ``failed`` with a reason, or ``not_applicable``.  :func:`walk` runs phases
 until one converges; the stability test, the self-check and the saddle escapes around it
@@ -44,6 +49,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..design.tail import TailDesign
+from ..kernels import kernel_params
+from ..kernels.interior import INTERIOR_CONVERGED, interior_point_kernel
 from .active_set import Candidate, active_set_guesses, solve_active_set
 from .continuation import continuation
 from .descent import augmented_lagrangian, slsqp_descent
@@ -51,6 +58,9 @@ from .equilibrium import Tolerances
 from .evaluation import evaluate
 from .feasibility import FEASIBILITY_TOL_M, least_violation
 from .start import Start
+
+#: Newton steps of the interior-point phase.
+INTERIOR_MAX_ITER = np.int64(150)
 
 __all__ = [
     "DESCENT_PHASES",
@@ -174,6 +184,35 @@ def newton_from_start(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
     return Outcome.failed("no KKT point from the active sets read off the start")
 
 
+def interior_point_from_start(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
+    """Phase ``"interior point"``: the barrier method from the start, then the polish.
+
+    :func:`serpentail.kernels.interior.interior_point_kernel` from the start's
+    configuration, then the active-set Newton method from the active set it reads off
+    its end point; if that finds nothing (a weakly active cable, with both its slack and
+    its tension near zero, can make that set degenerate), from the active sets read off
+    the end point as off any start (:func:`active_set_guesses`, the load-carrying set
+    first).  When none finds a KKT point, the next phase runs.
+    """
+    params = kernel_params(design)
+    r = interior_point_kernel(
+        np.ascontiguousarray(start.q, dtype=float), lcmd, params, INTERIOR_MAX_ITER
+    )
+    if r.status != INTERIOR_CONVERGED:
+        return Outcome.failed(f"interior point: no convergence in {r.nit} steps", nit=r.nit)
+    cand = solve_active_set(design, lcmd, r.q, r.active, r.stop_sign, tol)
+    if cand is None:
+        for active, stop_sign in active_set_guesses(design, lcmd, r.q, pruned_first=True):
+            if np.array_equal(active, r.active) and np.array_equal(stop_sign, r.stop_sign):
+                continue
+            cand = solve_active_set(design, lcmd, r.q, active, stop_sign, tol)
+            if cand is not None:
+                break
+    if cand is None:
+        return Outcome.failed("interior point: no KKT point from its active set", nit=r.nit)
+    return Outcome.converged(Candidate(cand.q, cand.active, cand.stop_sign, cand.nit + r.nit))
+
+
 def continuation_from_slack_straight(design, lcmd, start: Start, tol: Tolerances) -> Outcome:
     """Phase ``"continuation"``: from the slack straight tail to the command.
 
@@ -221,20 +260,23 @@ def augmented_lagrangian_then_polish(design, lcmd, start: Start, tol: Tolerances
 #: Every local phase, in the order they are tried from a start.
 PHASES: tuple[Phase, ...] = (
     Phase("warm start", newton_from_warm_start, reported=False),
+    Phase("interior point", interior_point_from_start, reported=False),
     Phase("Newton from the start", newton_from_start, reported=False),
     Phase("continuation", continuation_from_slack_straight, reported=True),
     Phase("SLSQP", slsqp_then_polish, reported=True),
     Phase("feasibility restoration", restore_feasibility_then_polish, reported=True),
     Phase("augmented Lagrangian", augmented_lagrangian_then_polish, reported=True),
 )
-#: The fast path's phases (compiled Newton only, no descent).
-NEWTON_PHASES: tuple[Phase, ...] = PHASES[:2]
-#: The descents with their polish, for when the Newton phases find nothing.
-DESCENT_PHASES: tuple[Phase, ...] = PHASES[2:]
-#: What a cold solve tries before the feasibility check: Newton, then the continuation.
-FAST_PHASES: tuple[Phase, ...] = PHASES[:3]
+#: The Newton phases (compiled Newton only, no barrier and no descent).
+NEWTON_PHASES: tuple[Phase, ...] = (PHASES[0], PHASES[2])
+#: The continuation and the descents with their polish, for when the Newton phases and
+#: the interior-point method find nothing.
+DESCENT_PHASES: tuple[Phase, ...] = PHASES[3:]
+#: What a cold solve tries before the feasibility check: Newton, the interior point
+#: method, then the continuation.
+FAST_PHASES: tuple[Phase, ...] = PHASES[:4]
 #: The last resort, after the feasibility check: the scipy descents and their polish.
-LAST_RESORT_PHASES: tuple[Phase, ...] = PHASES[3:]
+LAST_RESORT_PHASES: tuple[Phase, ...] = PHASES[4:]
 #: The phases tried from a start off a saddle (the continuation does not use the start).
 ESCAPE_PHASES: tuple[Phase, ...] = tuple(p for p in PHASES if p.name != "continuation")
 
@@ -247,10 +289,33 @@ def _found(phase: Phase, outcome: Outcome, nit_before: int) -> Outcome:
     return Outcome.converged(cand)
 
 
+def in_order_for(phases: Sequence[Phase], start: Start) -> tuple[Phase, ...]:
+    """Return ``phases`` in the order they are tried from ``start``.
+
+    From the cold start (``start.cold``) as listed: the interior-point method before
+    Newton from the start.  From a start given as angles, or one off a saddle, Newton
+    first: the start was chosen to lie in the basin it is meant for, and Newton
+    converges there in a few steps where the interior-point method would first move it
+    off the joint stops and relax it under the barrier.
+    """
+    phases = tuple(phases)
+    if start.cold:
+        return phases
+    names = [p.name for p in phases]
+    if "interior point" in names and "Newton from the start" in names:
+        i, j = names.index("interior point"), names.index("Newton from the start")
+        if i < j:
+            phases = (*phases[:i], phases[j], *phases[i + 1 : j], phases[i], *phases[j + 1 :])
+    return phases
+
+
 def walk(
     phases: Sequence[Phase], design: TailDesign, lcmd: np.ndarray, start: Start, tol: Tolerances
 ) -> Outcome:
     """Run ``phases`` from ``start`` in order until one converges.
+
+    The order is that of :func:`in_order_for`: as given from the cold start, Newton from
+    the start before the interior-point method from any other.
 
     Parameters
     ----------
@@ -273,7 +338,7 @@ def walk(
     nit = 0
     reasons = []
     q_end = start.q
-    for phase in phases:
+    for phase in in_order_for(phases, start):
         outcome = phase.run(design, lcmd, start, tol)
         if outcome.kind is Kind.CONVERGED:
             return _found(phase, outcome, nit)

@@ -34,10 +34,16 @@ class Start:
     warm : Candidate or None
         The previous result's configuration and active set (taut cables, joints on
         stops) for the warm-start Newton phase; None without a previous result.
+    cold : bool
+        True for the uniform-bend start of a cold solve (no ``initial``): the solver
+        then tries the interior-point method before Newton from the start
+        (:func:`serpentail.statics.phases.walk`); a start given as angles, or one off a
+        saddle, is tried by Newton first.
     """
 
     q: np.ndarray
     warm: Candidate | None = None
+    cold: bool = False
 
 
 def uniform_bend_start(design: TailDesign, lcmd: np.ndarray) -> np.ndarray:
@@ -90,7 +96,7 @@ def start_from(design: TailDesign, lcmd: np.ndarray, initial) -> Start:
         ``initial`` belongs to a tail of another shape, or is not ``2N`` finite angles.
     """
     if initial is None:
-        return Start(uniform_bend_start(design, lcmd))
+        return Start(uniform_bend_start(design, lcmd), cold=True)
     if isinstance(initial, StaticEquilibrium):
         if initial.design.n_joints != design.n_joints or initial.design.n_cables != design.n_cables:
             raise CommandError("initial: the previous result belongs to a tail of another shape")
