@@ -55,8 +55,8 @@ __all__ = [
 
 INTERIOR_CONVERGED, INTERIOR_FAILED = 0, 1
 
-#: First barrier parameter [J]: about a tension of 10 N over a slack of 1 mm.
-MU_START_J = 1e-2
+#: First barrier parameter [J]: a tension of 10 N over the first slack, SLACK_MIN_M.
+MU_START_J = 1e-1
 #: Last barrier parameter [J]: once its barrier problem is solved, the kernel stops
 #: and hands over to the polish.
 MU_END_J = 1e-10
@@ -81,8 +81,16 @@ ARMIJO, MAX_HALVINGS = 1e-4, 40
 #: Steps recomputed with a larger regularisation when no step length is acceptable.
 MAX_REGULARIZATIONS = 6
 #: Saddles of the barrier problem left at most this many times, by a step of this
-#: length [rad] along the least eigenvector, and the barrier parameter then [J].
+#: length [rad] along the least eigenvector, and the least barrier parameter then [J].
 MAX_ESCAPES, ESCAPE_STEP_RAD, MU_ESCAPE_J = 2, 0.05, 1e-4
+#: A point whose error is below this [N m, J] and whose condensed matrix needed the
+#: inertia correction is a saddle (near a minimum the matrix is positive definite), even
+#: before the last barrier problem is solved.
+SADDLE_ERR = 1e-6
+#: The last barrier problem counts as solved at this error [N m, J] if round-off keeps
+#: it from ``KAPPA_EPS * MU_END_J`` (long tails: sums over 160 joints); the polish and
+#: the self-check decide the rest.
+CONVERGED_ERR = 1e-7
 #: Below this barrier parameter [J], a step that round-off keeps from being accepted
 #: ends the method as converged (the polish and the self-check decide).
 MU_STALL_J = 1e-8
@@ -193,10 +201,10 @@ def _escape(k_mat, q, lim):
     """Step off a saddle of the barrier problem, if ``k_mat`` says it is one.
 
     ``k_mat`` is the condensed matrix at the converged point ``q``: positive definite at
-    a minimum of the barrier problem.  Otherwise ``q`` moves by :data:`ESCAPE_STEP_RAD`
-    along the eigenvector of its least eigenvalue, signed so that its largest component
-    (the first of equal ones) is positive, and stays inside the joint range.  Returns
-    whether it moved.
+    a minimum of the barrier problem.  Otherwise ``q`` moves along the eigenvector of its
+    least eigenvalue, scaled so that its largest component (the first of equal ones) is
+    :data:`ESCAPE_STEP_RAD`, positive, and stays inside the joint range.  Returns whether
+    it moved.
     """
     ok, _ = cholesky_kernel(k_mat, 0.0)
     if ok:
@@ -209,10 +217,10 @@ def _escape(k_mat, q, lim):
     for j in range(n_j):
         if abs(v[j, 0]) > big * (1.0 + 1e-9):
             k_big, big = j, abs(v[j, 0])
-    sign = 1.0 if v[k_big, 0] > 0 else -1.0
+    scale = ESCAPE_STEP_RAD / v[k_big, 0]  # the largest component moves by the step
     edge = (1.0 - BOUND_PUSH) * lim
     for j in range(n_j):
-        q[j] = min(max(q[j] + sign * ESCAPE_STEP_RAD * v[j, 0], -edge), edge)
+        q[j] = min(max(q[j] + scale * v[j, 0], -edge), edge)
     return True
 
 
@@ -350,7 +358,7 @@ def interior_point_kernel(q0, lcmd, params, max_iter):
     _restart(q, ev, lcmd, lim, mu, s, t, gl, gu, zl, zu, r_p)
     filt = np.empty((max_iter + 1, 2))
     n_filt = np.int64(0)  # not the literal 0: numba would compile _in_filter twice
-    theta_max, theta_min, delta_last = -1.0, 0.0, 0.0
+    theta_max, theta_min, delta_last, delta_prev = -1.0, 0.0, 0.0, 0.0
     k_mat, rhs = np.empty((n_j, n_j)), np.empty(n_j)
     trial = (np.empty(n_j), np.empty(n_j), np.empty(n_j), np.empty(n_c))
     ds, dt, dzl, dzu = np.empty(n_c), np.empty(n_c), np.empty(n_j), np.empty(n_j)
@@ -363,15 +371,17 @@ def interior_point_kernel(q0, lcmd, params, max_iter):
             n_filt = np.int64(0)  # a new barrier problem: a new filter
             err = _error(ev.grad, ev.jac, t, zl, zu, r_p, s, gl, gu, mu)
         big = _condensed(ev, t, s, zl, zu, gl, gu, r_p, mu, k_mat, rhs)
-        if stalled or (mu <= MU_END_J and err <= KAPPA_EPS * mu):
+        solved = mu <= MU_END_J and err <= max(KAPPA_EPS * mu, CONVERGED_ERR)
+        if solved or stalled or (err <= SADDLE_ERR and delta_prev > 0.0):
             if escapes < MAX_ESCAPES and _escape(k_mat, q, lim):
                 escapes += 1  # a saddle of the barrier problem: off it, and on
-                mu, n_filt, stalled = MU_ESCAPE_J, np.int64(0), False
+                mu, n_filt, stalled = max(mu, MU_ESCAPE_J), np.int64(0), False
                 ev = evaluate_kernel(q, params, HESSIAN)
                 _restart(q, ev, lcmd, lim, mu, s, t, gl, gu, zl, zu, r_p)
                 continue
-            status = INTERIOR_CONVERGED
-            break
+            if solved or stalled:
+                status = INTERIOR_CONVERGED
+                break
         nit += 1
         theta0 = 0.0
         for c in range(n_c):
@@ -384,6 +394,8 @@ def interior_point_kernel(q0, lcmd, params, max_iter):
             ok, ell, delta = _factor(k_mat, big, delta_last, delta_floor)
             if not ok:
                 break
+            if _attempt == 0:
+                delta_prev = delta
             if delta > 0.0:
                 delta_last = delta
             dq, alpha, alpha_d, slope = _direction(
