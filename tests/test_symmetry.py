@@ -17,6 +17,7 @@ import serpentail as st
 from serpentail.statics.feasibility import check_feasibility, least_violation
 from serpentail.statics.symmetry import (
     SIDE_THRESHOLD_RAD,
+    SYMMETRIC_COMMAND_TOL_M,
     canonical_configuration,
     command_mirrors,
     design_mirrors,
@@ -230,3 +231,36 @@ def test_solve_text_prints_round_off_as_zero(paper):
     line = next(t for t in format_table(eq).splitlines() if t.startswith("base force"))
     assert line.split("[")[2].split(",")[1].strip() == "0"  # y: round-off, printed as 0
     assert "e-1" not in format_table(eq)  # no round-off-sized number anywhere in the text
+
+
+def _full_command_mirrors(design, lengths):
+    """command_mirrors without its shortcut: every mirror of the design, then the test."""
+    lcmd = np.asarray(lengths, dtype=float)
+    return tuple(
+        m.name
+        for m in design_mirrors(design)
+        if np.max(np.abs(lcmd[m.cable_permutation] - lcmd)) <= SYMMETRIC_COMMAND_TOL_M
+    )
+
+
+def test_the_shortcut_of_command_mirrors_finds_every_mirror_the_full_search_finds(paper):
+    """command_mirrors skips the search for a command with no two equal cable lengths
+    (unless every hole lies on one plane through the axis): the same mirrors as the full
+    search on the general suite's random cases, on Section 5 (37 of these 160 commands
+    are symmetric), and on a tail whose two cables per segment lie on one plane, where
+    every command is its own mirror image without any equal pair."""
+    from serpentail.bench.cases import section5_cases
+    from serpentail.bench.general import general_cases
+
+    cases = [(c.design, c.lengths_m) for c in general_cases(120) + section5_cases()]
+    planar = paper
+    for j in range(paper.n_segments):
+        planar = planar.replace_segment(j, cable_angles_rad=(0.0, np.pi))
+    cases.append((planar, st.cable_lengths(planar, st.uniform_bend(planar, [10, -5], [0, 0]))))
+    found = 0
+    for design, lengths in cases:
+        full = _full_command_mirrors(design, lengths)
+        assert tuple(m.name for m in command_mirrors(design, lengths)) == full
+        found += bool(full)
+    assert found >= 38
+    assert _full_command_mirrors(*cases[-1]) != ()

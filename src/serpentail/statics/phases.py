@@ -43,6 +43,7 @@ internal but stable API of the statics layer (the tests use them).
 from __future__ import annotations
 
 import enum
+import itertools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -188,11 +189,14 @@ def interior_point_from_start(design, lcmd, start: Start, tol: Tolerances) -> Ou
     """Phase ``"interior point"``: the barrier method from the start, then the polish.
 
     :func:`serpentail.kernels.interior.interior_point_kernel` from the start's
-    configuration, then the active-set Newton method from the active set it reads off
-    its end point; if that finds nothing (a weakly active cable, with both its slack and
-    its tension near zero, can make that set degenerate), from the active sets read off
-    the end point as off any start (:func:`active_set_guesses`, the load-carrying set
-    first).  When none finds a KKT point, the next phase runs.
+    configuration, then the active-set Newton method from its end point: from the
+    load-carrying set of the constraints within 1e-7 of their bound there (a
+    non-negative least-squares support, :func:`active_set_guesses`), else from the set
+    the kernel read off its multipliers, else from every near-active constraint.  The
+    first is tried first because it fails least: a weakly active cable or stop, with both
+    its slack and its multiplier near zero, can make the kernel's set degenerate, and a
+    failed Newton attempt costs 60 iterations.  When none finds a KKT point, the next
+    phase runs.
     """
     params = kernel_params(design)
     r = interior_point_kernel(
@@ -200,14 +204,17 @@ def interior_point_from_start(design, lcmd, start: Start, tol: Tolerances) -> Ou
     )
     if r.status != INTERIOR_CONVERGED:
         return Outcome.failed(f"interior point: no convergence in {r.nit} steps", nit=r.nit)
-    cand = solve_active_set(design, lcmd, r.q, r.active, r.stop_sign, tol)
-    if cand is None:
-        for active, stop_sign in active_set_guesses(design, lcmd, r.q, pruned_first=True):
-            if np.array_equal(active, r.active) and np.array_equal(stop_sign, r.stop_sign):
-                continue
-            cand = solve_active_set(design, lcmd, r.q, active, stop_sign, tol)
-            if cand is not None:
-                break
+    guesses = active_set_guesses(design, lcmd, r.q, pruned_first=True)
+    pruned = next(guesses)
+    tried = []
+    cand = None
+    for active, stop_sign in itertools.chain((pruned, (r.active, r.stop_sign)), guesses):
+        if any(np.array_equal(active, a) and np.array_equal(stop_sign, s) for a, s in tried):
+            continue
+        tried.append((active, stop_sign))
+        cand = solve_active_set(design, lcmd, r.q, active, stop_sign, tol)
+        if cand is not None:
+            break
     if cand is None:
         return Outcome.failed("interior point: no KKT point from its active set", nit=r.nit)
     return Outcome.converged(Candidate(cand.q, cand.active, cand.stop_sign, cand.nit + r.nit))

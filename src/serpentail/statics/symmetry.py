@@ -170,9 +170,30 @@ def design_mirrors(design: TailDesign) -> tuple[Mirror, ...]:
     return tuple(found)
 
 
+def _may_be_symmetric(design: TailDesign, lcmd: np.ndarray) -> bool:
+    """Tell whether any mirror of ``design`` could leave the command ``lcmd`` unchanged.
+
+    A mirror maps every cable to a cable (its permutation), so it leaves a command
+    unchanged only if two cables have equal commands (within
+    :data:`SYMMETRIC_COMMAND_TOL_M`), or if it maps every cable to itself, which needs
+    every hole on the mirror's plane through the tail's axis (``x = 0`` or ``y = 0`` in
+    the disk frame).  Where neither holds (a generic command), no mirror needs to be
+    found: :func:`design_mirrors` costs a few tenths of a millisecond on a new design.
+    """
+    close = np.abs(lcmd[:, None] - lcmd[None, :]) <= SYMMETRIC_COMMAND_TOL_M
+    if np.count_nonzero(close) > lcmd.shape[0]:  # more than the diagonal
+        return True
+    holes = design.arrays.hole_local_m
+    scale = max(float(np.max(np.abs(holes))), 1e-300)
+    on_plane = np.abs(holes[:, :2]) <= MIRROR_TOL * scale
+    return bool(np.all(on_plane[:, 0]) or np.all(on_plane[:, 1]))
+
+
 def command_mirrors(design: TailDesign, lengths_m: np.ndarray) -> tuple[Mirror, ...]:
     """Return the mirrors of ``design`` that leave the command ``lengths_m`` (C,) [m] unchanged."""
     lcmd = np.asarray(lengths_m, dtype=float)
+    if not _may_be_symmetric(design, lcmd):
+        return ()
     return tuple(
         m
         for m in design_mirrors(design)
