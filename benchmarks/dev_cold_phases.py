@@ -1,9 +1,10 @@
 """Each cold phase alone over the general suite: how often it converges, and its time.
 
-    python benchmarks/dev_cold_phases.py [--cases 120] [--phases "interior point" ...]
+    python benchmarks/dev_cold_phases.py [--cases 120] [--max-joints N] [--phases NAME ...]
 
 For every case of :func:`serpentail.bench.general.general_cases` (the seeded random
-designs and the paper's long tails), each phase named (default: ``"interior point"``,
+designs and the paper's long tails; with ``--max-joints``, only the random designs of at
+most that many joints), each phase named (default: ``"interior point"``,
 ``"Newton from the start"``, ``"continuation"``) runs alone from the cold start (the
 uniform-bend configuration), as :func:`serpentail.statics.phases.run_phase` runs it,
 inside the solver's BLAS limit, after one untimed pass over every case that loads the
@@ -50,8 +51,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", type=int, default=FULL_CASES, help="random designs")
     parser.add_argument("--phases", nargs="+", default=list(PHASES), help="phase names")
+    parser.add_argument("--max-joints", type=int, default=None, help="random designs only")
     args = parser.parse_args()
     cases = general_cases(args.cases)
+    if args.max_joints is not None:
+        cases = [
+            c for c in cases if c.name.startswith("random") and c.design.n_joints <= args.max_joints
+        ]
     tol = Tolerances()
     for name in args.phases:
         for case in cases:  # load the compiled kernels
