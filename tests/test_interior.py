@@ -71,7 +71,11 @@ def test_the_barrier_multipliers_are_the_tensions_of_the_polished_equilibrium(pa
     about that parameter over the slack (1e-10 J over 1e-8 m: well below 0.01 N)."""
     lengths = st.cable_lengths(paper, st.uniform_bend(paper, [15, 15], [0, 0]))
     r = interior_point_kernel(
-        uniform_bend_start(paper, lengths), lengths, kernel_params(paper), INTERIOR_MAX_ITER
+        uniform_bend_start(paper, lengths),
+        lengths,
+        kernel_params(paper),
+        INTERIOR_MAX_ITER,
+        np.zeros((0, paper.n_joints)),
     )
     assert r.status == INTERIOR_CONVERGED and r.mu_J == MU_END_J
     assert np.all(r.tensions_N > 0)
@@ -97,15 +101,23 @@ def test_a_start_on_the_joint_stops_is_safe(paper):
 
 def test_an_indefinite_condensed_matrix_is_a_saddle_to_step_off():
     """_escape moves along the eigenvector of the least eigenvalue, by ESCAPE_STEP_RAD,
-    signed by its largest component; a positive definite matrix leaves q alone."""
+    signed by its largest component; a positive definite matrix leaves q alone; before
+    the last barrier problem (``blind_only``) it moves only if the step's right-hand side
+    has no component along that eigenvector."""
     from serpentail.kernels.interior import ESCAPE_STEP_RAD
 
     lim = 0.6
+    rhs = np.array([1.0, 0.0, 1.0])
     q = np.zeros(3)
-    assert not _escape(np.diag([1.0, 2.0, 3.0]), q, lim)
+    assert not _escape(np.diag([1.0, 2.0, 3.0]), q, lim, rhs, False)
     assert np.all(q == 0.0)
     k = np.array([[2.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 3.0]])
-    assert _escape(k, q, lim)
+    assert not _escape(k, q, lim, np.array([1.0, 0.5, 1.0]), True)  # the steps see it
+    assert np.all(q == 0.0)
+    assert _escape(k, q, lim, rhs, True)  # blind to it
+    np.testing.assert_allclose(q, [0.0, ESCAPE_STEP_RAD, 0.0], atol=1e-15)
+    q[:] = 0.0
+    assert _escape(k, q, lim, np.array([1.0, 0.5, 1.0]), False)
     np.testing.assert_allclose(q, [0.0, ESCAPE_STEP_RAD, 0.0], atol=1e-15)
 
 

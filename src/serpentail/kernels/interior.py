@@ -83,6 +83,9 @@ MAX_REGULARIZATIONS = 6
 #: Saddles of the barrier problem left at most this many times, by a step of this
 #: length [rad] along the least eigenvector, and the least barrier parameter then [J].
 MAX_ESCAPES, ESCAPE_STEP_RAD, MU_ESCAPE_J = 2, 0.05, 1e-4
+#: An eigenvector this close to orthogonal to the step's right-hand side (relative to
+#: its norm) is one the steps cannot follow.
+BLIND_REL = 1e-9
 #: A point whose error is below this [N m, J] and whose condensed matrix needed the
 #: inertia correction is a saddle (near a minimum the matrix is positive definite), even
 #: before the last barrier problem is solved.
@@ -197,14 +200,31 @@ def _factor(k_mat, big, delta_last, delta_floor):
 
 
 @njit(cache=True)
-def _escape(k_mat, q, lim):
+def _on_mirror(q, mirror_signs):
+    """Whether ``q`` is its own image under one of the mirrors (rows of signs) to 1e-12 rad."""
+    for m in range(mirror_signs.shape[0]):
+        same = True
+        for j in range(q.shape[0]):
+            if abs(mirror_signs[m, j] * q[j] - q[j]) > 1e-12:
+                same = False
+                break
+        if same:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _escape(k_mat, q, lim, rhs, blind_only):
     """Step off a saddle of the barrier problem, if ``k_mat`` says it is one.
 
-    ``k_mat`` is the condensed matrix at the converged point ``q``: positive definite at
-    a minimum of the barrier problem.  Otherwise ``q`` moves along the eigenvector of its
-    least eigenvalue, scaled so that its largest component (the first of equal ones) is
-    :data:`ESCAPE_STEP_RAD`, positive, and stays inside the joint range.  Returns whether
-    it moved.
+    ``k_mat`` is the condensed matrix at the point ``q``: positive definite at a minimum
+    of the barrier problem.  Otherwise ``q`` moves along the eigenvector of its least
+    eigenvalue, scaled so that its largest component (the first of equal ones) is
+    :data:`ESCAPE_STEP_RAD`, positive, and stays inside the joint range.  With
+    ``blind_only`` (a barrier problem solved before the last), only if that eigenvector is
+    orthogonal to the step's right-hand side ``rhs`` within :data:`BLIND_REL`: a saddle
+    the Newton steps cannot leave by themselves, such as the mirror plane of a symmetric
+    command (their steps keep the symmetry).  Returns whether it moved.
     """
     ok, _ = cholesky_kernel(k_mat, 0.0)
     if ok:
@@ -213,6 +233,13 @@ def _escape(k_mat, q, lim):
     if w[0] >= 0.0:
         return False
     n_j = q.shape[0]
+    if blind_only:
+        along, norm = 0.0, 0.0
+        for j in range(n_j):
+            along += v[j, 0] * rhs[j]
+            norm += rhs[j] * rhs[j]
+        if abs(along) > BLIND_REL * np.sqrt(norm):
+            return False  # the steps see the negative curvature: they leave by themselves
     k_big, big = 0, 0.0
     for j in range(n_j):
         if abs(v[j, 0]) > big * (1.0 + 1e-9):
@@ -296,6 +323,28 @@ def _line_search(state, dq, ds, alpha, slope, theta0, phi0, bounds, filt, n_filt
 
 
 @njit(cache=True)
+def _accept(trial, state, dual_step, alpha_d, lcmd, params):
+    """Move to the accepted trial point and the dual step; return the evaluation there."""
+    q_try, gl_try, gu_try, s_try = trial
+    q, s, t, gl, gu, zl, zu, r_p = state
+    dt, dzl, dzu = dual_step
+    lim = params.joint_limit_rad
+    for j in range(q.shape[0]):
+        q[j] = min(max(q_try[j], -lim), lim)
+        gl[j] = gl_try[j]  # kept apart from q: a gap far below q's round-off is exact
+        gu[j] = gu_try[j]
+        zl[j] += alpha_d * dzl[j]
+        zu[j] += alpha_d * dzu[j]
+    for c in range(s.shape[0]):
+        s[c] = s_try[c]
+        t[c] += alpha_d * dt[c]
+    ev = evaluate_kernel(q, params, HESSIAN)
+    for c in range(s.shape[0]):
+        r_p[c] = ev.lengths_m[c] - lcmd[c] + s[c]
+    return ev
+
+
+@njit(cache=True)
 def _restart(q, ev, lcmd, lim, mu, s, t, gl, gu, zl, zu, r_p):
     """Set the slacks, gaps and multipliers at ``q`` for barrier parameter ``mu``.
 
@@ -329,7 +378,7 @@ def _read_active_set(t, s, zl, zu, gl, gu):
 
 
 @njit(cache=True)
-def interior_point_kernel(q0, lcmd, params, max_iter):
+def interior_point_kernel(q0, lcmd, params, max_iter, mirror_signs):
     """Run the primal-dual interior-point method from ``q0`` (see the module).
 
     Parameters
@@ -341,6 +390,11 @@ def interior_point_kernel(q0, lcmd, params, max_iter):
     params : KernelParams
     max_iter : int
         Newton steps allowed.
+    mirror_signs : ndarray (M, 2N)
+        The joint-angle signs of the design's mirrors that leave the command unchanged
+        (:func:`serpentail.statics.symmetry.command_mirrors`; ``(0, 2N)`` for none).  Only
+        on such a mirror plane are the steps blind to a saddle before the last barrier
+        problem (:func:`_escape`), so only there is it looked for early.
 
     Returns
     -------
@@ -364,16 +418,17 @@ def interior_point_kernel(q0, lcmd, params, max_iter):
     ds, dt, dzl, dzu = np.empty(n_c), np.empty(n_c), np.empty(n_j), np.empty(n_j)
     nit, escapes, stalled, status = 0, 0, False, INTERIOR_FAILED
     while nit < max_iter:
-        # barrier update, possibly several times at once (IPOPT's "fast" update)
         err = _error(ev.grad, ev.jac, t, zl, zu, r_p, s, gl, gu, mu)
-        while err <= KAPPA_EPS * mu and mu > MU_END_J:
-            mu = max(MU_END_J, min(MU_FACTOR * mu, mu**MU_POWER))
-            n_filt = np.int64(0)  # a new barrier problem: a new filter
-            err = _error(ev.grad, ev.jac, t, zl, zu, r_p, s, gl, gu, mu)
         big = _condensed(ev, t, s, zl, zu, gl, gu, r_p, mu, k_mat, rhs)
+        level_solved = err <= KAPPA_EPS * mu
         solved = mu <= MU_END_J and err <= max(KAPPA_EPS * mu, CONVERGED_ERR)
-        if solved or stalled or (err <= SADDLE_ERR and delta_prev > 0.0):
-            if escapes < MAX_ESCAPES and _escape(k_mat, q, lim):
+        # a solved barrier problem, or a point close to stationary, whose last step
+        # needed the inertia correction may be a saddle: _escape decides (before the last
+        # barrier problem, only a saddle the steps are blind to)
+        near = solved or stalled or (delta_prev > 0.0 and err <= SADDLE_ERR)
+        early = delta_prev > 0.0 and level_solved and not near and _on_mirror(q, mirror_signs)
+        if near or early:
+            if escapes < MAX_ESCAPES and _escape(k_mat, q, lim, rhs, early):
                 escapes += 1  # a saddle of the barrier problem: off it, and on
                 mu, n_filt, stalled = max(mu, MU_ESCAPE_J), np.int64(0), False
                 ev = evaluate_kernel(q, params, HESSIAN)
@@ -382,6 +437,15 @@ def interior_point_kernel(q0, lcmd, params, max_iter):
             if solved or stalled:
                 status = INTERIOR_CONVERGED
                 break
+        # barrier update, possibly several times at once (IPOPT's "fast" update)
+        if level_solved and mu > MU_END_J:
+            while err <= KAPPA_EPS * mu and mu > MU_END_J:
+                mu = max(MU_END_J, min(MU_FACTOR * mu, mu**MU_POWER))
+                err = _error(ev.grad, ev.jac, t, zl, zu, r_p, s, gl, gu, mu)
+            n_filt = np.int64(0)  # a new barrier problem: a new filter
+            if mu <= MU_END_J and err <= max(KAPPA_EPS * mu, CONVERGED_ERR):
+                continue  # the last one is solved already: to the final test above
+            big = _condensed(ev, t, s, zl, zu, gl, gu, r_p, mu, k_mat, rhs)
         nit += 1
         theta0 = 0.0
         for c in range(n_c):
@@ -418,18 +482,6 @@ def interior_point_kernel(q0, lcmd, params, max_iter):
             filt[n_filt, 0] = (1.0 - GAMMA_THETA) * theta0
             filt[n_filt, 1] = phi0 - GAMMA_PHI * theta0
             n_filt += 1
-        q_try, gl_try, gu_try, s_try = trial
-        for j in range(n_j):
-            q[j] = min(max(q_try[j], -lim), lim)
-            gl[j] = gl_try[j]  # kept apart from q: a gap far below q's round-off is exact
-            gu[j] = gu_try[j]
-            zl[j] += alpha_d * dzl[j]
-            zu[j] += alpha_d * dzu[j]
-        for c in range(n_c):
-            s[c] = s_try[c]
-            t[c] += alpha_d * dt[c]
-        ev = evaluate_kernel(q, params, HESSIAN)
-        for c in range(n_c):
-            r_p[c] = ev.lengths_m[c] - lcmd[c] + s[c]
+        ev = _accept(trial, (q, s, t, gl, gu, zl, zu, r_p), (dt, dzl, dzu), alpha_d, lcmd, params)
     active, stop_sign = _read_active_set(t, s, zl, zu, gl, gu)
     return InteriorResult(q, t, active, stop_sign, status, nit, mu)

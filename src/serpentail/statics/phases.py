@@ -59,6 +59,7 @@ from .equilibrium import Tolerances
 from .evaluation import evaluate
 from .feasibility import FEASIBILITY_TOL_M, least_violation
 from .start import Start
+from .symmetry import command_mirrors
 
 #: Newton steps of the interior-point phase.
 INTERIOR_MAX_ITER = np.int64(150)
@@ -199,8 +200,10 @@ def interior_point_from_start(design, lcmd, start: Start, tol: Tolerances) -> Ou
     phase runs.
     """
     params = kernel_params(design)
+    mirrors = command_mirrors(design, lcmd)
+    signs = np.array([m.signs for m in mirrors], dtype=float).reshape(len(mirrors), len(start.q))
     r = interior_point_kernel(
-        np.ascontiguousarray(start.q, dtype=float), lcmd, params, INTERIOR_MAX_ITER
+        np.ascontiguousarray(start.q, dtype=float), lcmd, params, INTERIOR_MAX_ITER, signs
     )
     if r.status != INTERIOR_CONVERGED:
         return Outcome.failed(f"interior point: no convergence in {r.nit} steps", nit=r.nit)
