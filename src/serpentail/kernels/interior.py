@@ -173,12 +173,18 @@ def _condensed(ev, t, s, zl, zu, gl, gu, r_p, mu, k_mat, rhs):
             a *= sig
             for j in range(n_j):
                 k_mat[i, j] += a * ev.jac[c, j]
-    for j in range(n_j):
+    _rhs(ev, t, s, gl, gu, r_p, mu, rhs)
+    return big
+
+
+@njit(cache=True)
+def _rhs(ev, t, s, gl, gu, r_p, mu, rhs):
+    """Fill the condensed system's right-hand side (the matrix does not depend on ``mu``)."""
+    for j in range(gl.shape[0]):
         d = ev.grad[j] - mu / gl[j] + mu / gu[j]  # the barrier gradient, with T below
-        for c in range(n_c):
+        for c in range(s.shape[0]):
             d += ev.jac[c, j] * (t[c] * r_p[c] / s[c] + mu / s[c])
         rhs[j] = -d
-    return big
 
 
 @njit(cache=True)
@@ -445,7 +451,7 @@ def interior_point_kernel(q0, lcmd, params, max_iter, mirror_signs):
             n_filt = np.int64(0)  # a new barrier problem: a new filter
             if mu <= MU_END_J and err <= max(KAPPA_EPS * mu, CONVERGED_ERR):
                 continue  # the last one is solved already: to the final test above
-            big = _condensed(ev, t, s, zl, zu, gl, gu, r_p, mu, k_mat, rhs)
+            _rhs(ev, t, s, gl, gu, r_p, mu, rhs)
         nit += 1
         theta0 = 0.0
         for c in range(n_c):
