@@ -32,7 +32,7 @@ import time
 
 import numpy as np
 
-from serpentail.bench.general import FULL_CASES, JOINT_BINS, general_cases, route_of
+from serpentail.bench.general import FULL_CASES, general_cases, joint_band, route_of
 from serpentail.kernels import LAPACK_MIN_SIZE, blas_threads_for, kernel_params
 from serpentail.kernels.continuation import continuation_step_kernel
 from serpentail.model.cables import straight_cable_lengths
@@ -145,15 +145,6 @@ def profile_case(case, tol):
     }
 
 
-def _band(joints):
-    lo = 1
-    for hi in JOINT_BINS:
-        if joints <= hi:
-            return f"{lo}-{hi}"
-        lo = hi + 1
-    return f">{JOINT_BINS[-1]}"
-
-
 def main() -> None:
     """Profile the continuation cases and print the summary (see the module)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -179,10 +170,10 @@ def main() -> None:
         )
     print("\nby joint band (sums of CPU ms; per-iteration cost the median over cases):")
     bands = sorted(
-        {_band(r["joints"]) for r in rows}, key=lambda b: int(b.strip(">").split("-")[0])
+        {joint_band(r["joints"]) for r in rows}, key=lambda b: int(b.strip(">").split("-")[0])
     )
     for band in bands + ["all"]:
-        sel = [r for r in rows if band == "all" or _band(r["joints"]) == band]
+        sel = [r for r in rows if band == "all" or joint_band(r["joints"]) == band]
         tot = sum(r["total_ms"] for r in sel)
         newton = sum(r["newton_ms"] for r in sel)
         conti = sum(r["continuation_ms"] for r in sel)

@@ -18,7 +18,7 @@ import json
 
 import numpy as np
 
-from serpentail.bench.general import JOINT_BINS
+from serpentail.bench.general import JOINT_BINS, joint_band
 
 #: Relative energy difference below which two answers count as the same.
 SAME_REL = 1e-9
@@ -30,15 +30,6 @@ def _load(spec: str) -> dict:
     for case, row in runs[0].items():
         out[case] = dict(row, cpu_ms=min(run[case]["cpu_ms"] for run in runs))
     return out
-
-
-def _band(joints: int) -> str:
-    lo = 1
-    for hi in JOINT_BINS:
-        if joints <= hi:
-            return f"{lo}-{hi}"
-        lo = hi + 1
-    return f">{JOINT_BINS[-1]}"
 
 
 def _stats(t) -> str:
@@ -59,9 +50,9 @@ def main() -> None:
     groups = {"all": list(a)}
     for case, row in a.items():
         groups.setdefault(f"route {row['route']}", []).append(case)
-    bands = [_band(hi) for hi in JOINT_BINS] + [_band(JOINT_BINS[-1] + 1)]
+    bands = [joint_band(hi) for hi in JOINT_BINS] + [joint_band(JOINT_BINS[-1] + 1)]
     for band in bands:
-        cases = [c for c, row in a.items() if _band(row["joints"]) == band]
+        cases = [c for c, row in a.items() if joint_band(row["joints"]) == band]
         if cases:
             groups[f"joints {band}"] = cases
     for case in a:

@@ -87,3 +87,12 @@ def test_paper_2x10_bent_is_certified():
     eq = st.solve_statics(case.design, case.lengths_m)
     assert eq.success and eq.stable
     certify(case.design, case.lengths_m, eq)
+
+
+def test_joint_bands_are_the_tables_rows():
+    from serpentail.bench.general import JOINT_BINS, joint_band
+
+    assert [joint_band(n) for n in (1, 12, 13, 24, 25, 40, 41, 64, 65, 160)] == [
+        "1-12", "1-12", "13-24", "13-24", "25-40", "25-40", "41-64", "41-64", ">64", ">64",
+    ]  # fmt: skip
+    assert JOINT_BINS == (12, 24, 40, 64)

@@ -44,6 +44,7 @@ __all__ = [
     "MULTI_STARTS",
     "PAPER_LONG_SUBSEGMENTS",
     "general_cases",
+    "joint_band",
     "multi_start_exists",
     "paper_long_cases",
     "random_case",
@@ -147,6 +148,16 @@ def general_cases(n_random: int, seed: int = GENERAL_SEED) -> list[Case]:
     """
     rng = np.random.default_rng(seed)
     return [random_case(rng, k) for k in range(n_random)] + paper_long_cases()
+
+
+def joint_band(joints: int) -> str:
+    """Return the :data:`JOINT_BINS` band of a joint count, as the table names it ("13-24")."""
+    lo = 1
+    for hi in JOINT_BINS:
+        if joints <= hi:
+            return f"{lo}-{hi}"
+        lo = hi + 1
+    return f">{JOINT_BINS[-1]}"
 
 
 def route_of(message: str) -> str:

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .linalg import LAPACK_MIN_SIZE
+from .linalg import cholesky_kernel
 
 __all__ = [
     "EPS",
@@ -39,40 +39,6 @@ REFINE_SWEEPS = 3
 #: per unknown of the system's scale (that of a backward-stable LU solve); otherwise
 #: the caller solves by LU.
 RESIDUAL_EPS = 16.0
-
-
-@njit(cache=True)
-def cholesky_kernel(a, floor):
-    """Return ``(ok, ell)``: the Cholesky factor of the symmetric ``a - floor I``.
-
-    ``ok`` is False when there is none (an eigenvalue of ``a`` at most ``floor``); the
-    test and its arithmetic are those of
-    :func:`serpentail.kernels.linalg.is_positive_definite_kernel` (LAPACK's potrf on
-    the symmetrized matrix above :data:`~serpentail.kernels.linalg.LAPACK_MIN_SIZE`,
-    inline loops on the lower triangle below), so the two always agree.
-    """
-    n = a.shape[0]
-    if n > LAPACK_MIN_SIZE:
-        shifted = a - floor * np.eye(n)
-        try:
-            ell = np.linalg.cholesky(0.5 * (shifted + shifted.T))
-        except Exception:  # LAPACK's potrf: not positive definite
-            return False, np.zeros((0, 0))
-        return True, np.ascontiguousarray(ell)
-    ell = np.zeros((n, n))
-    for j in range(n):
-        s = a[j, j] - floor
-        for k in range(j):
-            s -= ell[j, k] * ell[j, k]
-        if s <= 0.0:
-            return False, ell
-        ell[j, j] = np.sqrt(s)
-        for i in range(j + 1, n):
-            t = a[i, j]
-            for k in range(j):
-                t -= ell[i, k] * ell[j, k]
-            ell[i, j] = t / ell[j, j]
-    return True, ell
 
 
 @njit(cache=True)

@@ -15,6 +15,7 @@ __all__ = [
     "solve_kernel",
     "least_squares_kernel",
     "min_norm_lstsq_kernel",
+    "cholesky_kernel",
     "is_positive_definite_kernel",
     "null_space_kernel",
     "nnls_kernel",
@@ -183,33 +184,47 @@ def solve_kernel(a, b):
 
 
 @njit(cache=True)
-def is_positive_definite_kernel(a, floor):
-    """Tell whether the symmetric ``a`` minus ``floor`` times the identity is definite.
+def cholesky_kernel(a, floor):
+    """Return ``(ok, ell)``: the Cholesky factor of the symmetric ``a - floor I``.
 
-    That is, whether it has a Cholesky factor (all eigenvalues of ``a`` exceed ``floor``).
+    ``ok`` is False when there is none (an eigenvalue of ``a`` at most ``floor``):
+    LAPACK's potrf on the symmetrized matrix above :data:`LAPACK_MIN_SIZE`, inline loops
+    on the lower triangle below.  :func:`is_positive_definite_kernel` is its ``ok``, so
+    the test and the factor always agree.
     """
     n = a.shape[0]
     if n > LAPACK_MIN_SIZE:
         shifted = a - floor * np.eye(n)
         try:
-            np.linalg.cholesky(0.5 * (shifted + shifted.T))
+            ell = np.linalg.cholesky(0.5 * (shifted + shifted.T))
         except Exception:  # LAPACK's potrf: not positive definite
-            return False
-        return True
+            return False, np.zeros((0, 0))
+        return True, np.ascontiguousarray(ell)
     ell = np.zeros((n, n))
     for j in range(n):
         s = a[j, j] - floor
         for k in range(j):
             s -= ell[j, k] * ell[j, k]
         if s <= 0.0:
-            return False
+            return False, ell
         ell[j, j] = np.sqrt(s)
         for i in range(j + 1, n):
             t = a[i, j]
             for k in range(j):
                 t -= ell[i, k] * ell[j, k]
             ell[i, j] = t / ell[j, j]
-    return True
+    return True, ell
+
+
+@njit(cache=True)
+def is_positive_definite_kernel(a, floor):
+    """Tell whether the symmetric ``a`` minus ``floor`` times the identity is definite.
+
+    That is, whether it has a Cholesky factor (all eigenvalues of ``a`` exceed
+    ``floor``): the ``ok`` of :func:`cholesky_kernel`.
+    """
+    ok, _ = cholesky_kernel(a, floor)
+    return ok
 
 
 @njit(cache=True)
