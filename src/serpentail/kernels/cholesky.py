@@ -1,4 +1,4 @@
-"""Cholesky factors, and the Newton step's KKT solve on the augmented Hessian's factor.
+"""The Newton step's KKT solve on the augmented Hessian's Cholesky factor.
 
 The Newton iteration (:mod:`serpentail.kernels.newton`) tests every step's Hessian for
 positive definiteness on the constraints' null space with one Cholesky factorization of
@@ -11,7 +11,8 @@ KKT system of the step
 
 on that factor (a Schur complement on the few active constraints) instead of a second,
 LU factorization of the whole ``(n + m)`` KKT matrix: the same solution, in the
-triangular solves' ``O(n^2 m)`` instead of the LU's ``2/3 (n + m)^3``.
+triangular solves' ``O(n^2 m)`` instead of the LU's ``2/3 (n + m)^3``.  The factor
+itself is :func:`serpentail.kernels.linalg.cholesky_kernel`, re-exported here.
 """
 
 from __future__ import annotations
