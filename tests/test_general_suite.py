@@ -96,3 +96,25 @@ def test_joint_bands_are_the_tables_rows():
         "1-12", "1-12", "13-24", "13-24", "25-40", "25-40", "41-64", "41-64", ">64", ">64",
     ]  # fmt: skip
     assert JOINT_BINS == (12, 24, 40, 64)
+
+
+def test_the_summary_times_solves_only_and_counts_the_interior_point_route_as_fast():
+    """Rows written by hand: an infeasible verdict is counted apart and kept out of the
+    times; the interior-point, Newton and continuation routes are fast, SLSQP later."""
+    from serpentail.bench.general import _stats
+
+    def row(ms, status, route, success):
+        return {"cold_ms": ms, "status": status, "route": route, "success": success,
+                "stable_exists": None, "warm_per_s": None}  # fmt: skip
+
+    rows = [
+        row(1.0, "ok", "interior point", True),
+        row(2.0, "ok", "Newton from the start", True),
+        row(3.0, "ok", "continuation", True),
+        row(4.0, "ok", "SLSQP", True),
+        row(500.0, "infeasible", "none", False),
+    ]
+    s = _stats(rows)
+    assert (s["cases"], s["success"], s["infeasible"]) == (5, 4, 1)
+    assert (s["fast_or_continuation"], s["slsqp_or_later"]) == (3, 1)
+    assert s["median_ms"] == 2.5 and s["max_ms"] == 4.0 and s["infeasible_max_ms"] == 500.0
